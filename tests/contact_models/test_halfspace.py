@@ -383,3 +383,96 @@ def test_yawed_flange_patch_lies_in_the_plane_at_its_centre():
     assert p.contact_angle == pytest.approx(math.atan(float(rail.slope_at(p.y_rail))), abs=0.02)
     assert p.x_centre > 0.015                                   # leads the wheel centre (yaw towards the flange)
     assert sol.vertical_force == pytest.approx(MBENCH.load, rel=1e-9)
+
+
+# -- Run 2: the sharp gauge corner ---------------------------------------------------------------------
+def _run2_right():
+    scn_loader = pytest.importorskip("scenarios.loader")
+    from scenarios.geometry import rail_surface, wheel_profile
+    scn = scn_loader.load_scenario("run2")
+    return wheel_profile(scn), rail_surface(scn, "right")
+
+
+def test_run2_flange_on_the_gauge_corner_is_a_local_hertz_contact():
+    """Run 2, outer trailing wheel at s_r = 25 m (mubodyn-like's stored pose and normal force, the report's Fig. 19):
+    the flange bears on the gauge corner, which the rail turns through ~1 rad within the patch (vertex radius 0.048 mm;
+    0.083 mm on the profile as sampled). The window of its tangent plane used to stop where the rail was inclined
+    0.35 rad against it, inside the patch ("contact still reaches the coarse grid's edge after enlarging it").
+
+    The patch is a Hertz contact of the corner (a/b ~ 150): against Hertz with the curvatures at its pressure centre,
+    the peak within 11 % (across the patch core, p > 0.87 p_max, the corner's curvature is 7,900-12,100 1/m, and a
+    narrow contact's peak goes as kappa^(1/2), 2-D Hertz: +-11 % over that range), the length within 5 % (a cell of
+    64 across, 1.6 %, and the same curvature range entering as kappa^(1/6)); the width at least Hertz's, since on
+    the field side the patch runs onto the nearly flat rail top."""
+    from contact_models.normal.halfspace.geometry import PoseGeometry
+    wheel, rail = _run2_right()
+    section = rail.section(25.0)
+    pose = WheelRailPose(s=25.0, lateral=0.032156, vertical=0.0052257, roll=0.0032660, yaw=-0.0044417,
+                         speed=27.87, spin=59.99, radius=0.46, side="right")
+    N = 75.904e3
+    sol = solve_pose(wheel, section, pose, MAT, normal_force=N)
+    (p,) = sol.patches
+    assert p.normal_force == pytest.approx(N, rel=1e-9)
+    rows = p.mask.any(axis=1)
+    assert -0.1e-3 < p.u_r[rows].min() and p.u_r[rows].max() < 0.1e-3     # on the corner (rail slope 0-2 within 0.1 mm)
+    r = sol.grids[0].group["deep"]
+    kappa = float(PoseGeometry(wheel, section, sol.pose, 2e-5).separation_curvature([p.y_rail])[0])
+    H = hertz_contact(math.cos(p.contact_angle) / (2 * r.rolling_radius), 0.5 * kappa, N, MAT)
+    assert p.max_pressure == pytest.approx(H.p0, rel=0.11)
+    assert p.a == pytest.approx(H.a, rel=0.05)
+    assert p.b >= H.b
+    # the plane: the pressure-weighted mean inclination of the rail under the patch, between the rail top and the
+    # steepest loaded point (the corner's slope at the centre moves 0.1 rad with a 5 um shift of the centre)
+    ang = np.arctan(section.slope_at(p.u_r))
+    w = p.pressure.sum(axis=1)
+    assert p.contact_angle == pytest.approx(float(w @ ang) / float(w.sum()), abs=0.02)
+
+
+def test_a_second_valley_beyond_a_steep_hump_stays_out_of_the_flange_window():
+    """Run 1 at 6.5 mm: the flange (gamma 1.21 rad) with the tread nearly touching beyond a hump of the separation
+    at u = -33 mm (rail at 0.72 rad there). Solved in the flange's plane the tread valley carries load in the coarse
+    solve and the flange grid is sized from both (576 x 77 for a 64-cell patch); its window stops at the hump, so
+    the fine grid is the flange patch's: the patch spans most of its rows (64 cells and the margins)."""
+    st = _run1()
+    sol = solve_pose(st.wheel, st.rail_left.section(0.0), _run1_pose(st, 0.0065), st.material, vertical_load=54.5e3)
+    (p,) = sol.patches
+    assert p.contact_angle > 1.0
+    g = sol.grids[p.group]
+    assert np.count_nonzero(p.mask.any(axis=1)) > 0.75 * g.shape[0]
+    assert sol.vertical_force == pytest.approx(54.5e3, rel=1e-9)
+
+
+def test_sharp_edge_peak_pressure_is_resolved():
+    """Run 2 centred at 54.5 kN (s_r = 0 of Fig. 19): the tread patch (16 x 2.3 mm) is cut at the gauge corner and
+    peaks there, on a zone ~46 um wide. The resolution rule (EDGE_CELLS across the local 2-D Hertz width
+    4 p / (E* kappa)) against 12 across: the cell nearest a semi-elliptic peak lies within 1/N of its half-width,
+    so each is within 1/(2 N^2) of the converged peak (1.4 % at 6, 0.35 % at 12). Without the rule the 32 cells
+    across the patch (70 um) miss the zone. The local theory: the line load the corner carries (rows on the rounded
+    part, curvature > 1000 1/m) as a 2-D Hertz contact of the corner's radius (0.085 mm at its sharpest loaded row,
+    0.12 mm at the peak's) has a peak between the Hertz peaks of those two radii and a width between their widths
+    (8 % margin each way: the half cell of the counted width and the corner not being one circle)."""
+    from contact_models.normal.halfspace.resolution import EDGE_CELLS
+    wheel, rail = _run2_right()
+    section = rail.section(0.0)
+    kw = dict(normal_force=54.5e3, cells=32)
+    rule = solve_pose(wheel, section, WheelRailPose(vertical=-50e-6), MAT, **kw)
+    fine = solve_pose(wheel, section, WheelRailPose(vertical=-50e-6), MAT, edge_cells=12, **kw)
+    assert "edge_resolution_capped" not in fine.info
+    (p,), (q,) = rule.patches, fine.patches
+    bound = 1 / (2 * EDGE_CELLS**2) + 1 / (2 * 12**2)
+    assert p.max_pressure == pytest.approx(q.max_pressure, rel=bound)
+    assert p.area == pytest.approx(q.area, rel=0.01)
+    # the local 2-D Hertz contact of the corner, on the finer solution
+    j = int(np.unravel_index(np.argmax(q.pressure), q.pressure.shape)[1])
+    col = q.pressure[:, j]
+    kappa = -np.asarray(section.curvature_at(q.u_r))
+    corner = (col > 0) & (kappa > 1000)
+    ds = q.ds * math.cos(q.contact_angle)
+    line_load = float(col[corner].sum()) * q.ds
+    width = np.count_nonzero(corner) * ds
+    r_lo, r_hi = 1 / kappa[corner].max(), 1 / kappa[np.argmax(col)]      # sharpest loaded row; the peak's row
+    assert 0.08e-3 < r_lo < r_hi < 0.13e-3
+    hz = [(math.sqrt(4 * line_load * r / (math.pi * MAT.E_star)), r) for r in (r_lo, r_hi)]
+    p0 = [2 * line_load / (math.pi * b) for b, _ in hz]
+    assert min(p0) / 1.08 < q.max_pressure < max(p0) * 1.08
+    assert 2 * min(b for b, _ in hz) / 1.08 < width < 2 * max(b for b, _ in hz) * 1.08

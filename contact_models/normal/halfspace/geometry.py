@@ -35,7 +35,8 @@ from ...types import WheelRailPose
 
 __all__ = ["PoseGeometry", "wheel_rail_separation", "group_regions", "GroupGrid", "overlap_window", "MAX_TILT"]
 
-#: Largest inclination [rad] of the rail against a group's tangent plane inside the plane's window.
+#: Inclination [rad] of the rail against a group's tangent plane beyond which a hump of the separation ends
+#: the plane's window (:func:`overlap_window`).
 MAX_TILT = 0.35
 
 
@@ -52,6 +53,7 @@ class PoseGeometry:
         self.d, self.Z = d[keep], (s * uw + c * zw)[keep]
         self.R = (wheel.nominal_radius - zw)[keep]
         self.uw = uw[keep]
+        self.wheel = wheel
         self.rail = rail
         self.pose = pose
 
@@ -75,6 +77,16 @@ class PoseGeometry:
     def wheel_u(self, u_r: float) -> float:
         """Wheel-profile coordinate above rail point u_r at x = 0 (no yaw correction) [m]."""
         return float(np.interp((u_r - self.pose.lateral) / math.cos(self.pose.yaw), self.d, self.uw))
+
+    def separation_curvature(self, u_r) -> np.ndarray:
+        """Curvature of the lateral separation [1/m], ``|kappa_wheel - kappa_rail|``, at rail points u_r (x = 0).
+
+        The curvature sum of Hertz's theory across the rolling direction (twice its B); the wheel point is the
+        one above u_r (:meth:`wheel_u`).
+        """
+        u_r = np.asarray(u_r, dtype=float)
+        u_w = np.interp((u_r - self.pose.lateral) / math.cos(self.pose.yaw), self.d, self.uw)
+        return np.abs(np.asarray(self.wheel.curvature_at(u_w), float) - np.asarray(self.rail.curvature_at(u_r), float))
 
 
 def wheel_rail_separation(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRailPose, x, u,
@@ -165,13 +177,27 @@ class GroupGrid:
                 (self.s[rows[0]] - 0.5 * self.ds, self.s[rows[-1]] + 0.5 * self.ds))
 
 
+def _reach(inside, steep, hv, k: int, step: int) -> int:
+    """Last index from ``k`` in direction ``step`` that stays ``inside``, stopping before the separation falls
+    again where the rail is ``steep`` against the plane (a hump)."""
+    i = k
+    while 0 <= i + step < inside.size and inside[i + step]:
+        if steep[i + step] and hv[i + step] < hv[i]:
+            break
+        i += step
+    return i
+
+
 def overlap_window(geom: PoseGeometry, grp, depth: float, n_lateral: int = 801):
     """Extents ``(x_range, s_range)`` [m] of the group's rigid overlap when pressed ``depth`` [m] deeper.
 
     The lateral extent is where the normal separation along ``x = x0`` stays within ``depth`` of its
-    minimum and the rail is inclined within :data:`MAX_TILT` of the plane (connected around the deepest
-    point); the longitudinal one is the parabola of the
-    rolling radius in the tangent plane, ``x0 +- sqrt(2 R depth / cos(gamma))``.
+    minimum (connected around the deepest point), up to a hump of the separation where the rail is
+    inclined more than :data:`MAX_TILT` against the plane: the valley beyond it (a nearly touching tread
+    beside a flange) would be solved in the wrong plane. A sharp corner's flanks (Run 2's gauge corner,
+    vertex radius 0.05 mm: the rail turns by more than MAX_TILT across the patch) rise monotonically and
+    stay in. The longitudinal extent is the parabola of the rolling radius in the tangent plane,
+    ``x0 +- sqrt(2 R depth / cos(gamma))``.
     """
     r = grp["deep"]
     cg = math.cos(r.contact_angle)
@@ -182,17 +208,14 @@ def overlap_window(geom: PoseGeometry, grp, depth: float, n_lateral: int = 801):
         a, b = max(lo - half, rail.u_min), min(hi + half, rail.u_max)
         uu = np.linspace(a, b, n_lateral)
         hv = geom.vertical_gap(np.full_like(uu, r.dx), uu) * cg
-        # the plane stands for the rail only where the rail is inclined within MAX_TILT of it (else a
-        # nearly touching tread would join a flange's window, in the flange's plane)
-        tilt = np.abs(np.arctan(rail.slope_at(uu)) - r.contact_angle)
-        inside = (hv <= float(np.min(hv)) + depth) & (tilt <= MAX_TILT)
+        inside = hv <= float(np.min(hv)) + depth
+        # a second valley of the separation, beyond a hump where the rail is inclined more than MAX_TILT
+        # against the plane, belongs to another plane (a nearly touching tread beside a flange): cut at the hump.
+        # The rising flanks of a sharp corner stay in (the patch wraps the corner: its own plane is the only one)
+        steep = np.abs(np.arctan(rail.slope_at(uu)) - r.contact_angle) > MAX_TILT
         k = int(np.argmin(np.abs(uu - r.u_rail)))
-        i0 = k
-        while i0 > 0 and inside[i0 - 1]:
-            i0 -= 1
-        i1 = k
-        while i1 < uu.size - 1 and inside[i1 + 1]:
-            i1 += 1
+        i0 = _reach(inside, steep, hv, k, -1)
+        i1 = _reach(inside, steep, hv, k, +1)
         open_lo = i0 == 0 and a > rail.u_min
         open_hi = i1 == uu.size - 1 and b < rail.u_max
         if not (open_lo or open_hi):

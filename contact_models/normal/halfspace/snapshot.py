@@ -10,7 +10,10 @@ One solve per pose, at the prescribed load directly (:func:`solve_pose`):
    interpolated onto it. A fine patch that reaches its grid's edge enlarges that grid; one that
    came out much smaller than the coarse box re-sizes it once, so the patch always spans about
    ``cells`` cells each way;
-4. optionally ``max_refinements`` doublings of ``cells`` while the area changes by more than
+4. where the patch carries load over a lateral curvature much sharper than itself (Run 2's gauge
+   corner), finer lateral cells until ``edge_cells`` span the local contact width of that curvature
+   (:mod:`.resolution`: the peak pressure within 1.4 %);
+5. optionally ``max_refinements`` doublings of ``cells`` while the area changes by more than
    ``refine_tol`` (a convergence check; the sizing makes it unnecessary in production).
 
 Load modes: a total normal force (``normal_force``: the report's snapshots, fed with a model's
@@ -30,6 +33,7 @@ import numpy as np
 from ...geometry.profiles import Profile, RailSurface, WheelProfile
 from ...types import Material, PoseError, WheelRailPose
 from .geometry import GroupGrid, PoseGeometry, group_regions, overlap_window
+from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps
 from .solver import Block, solve_normal
 
 __all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError"]
@@ -37,6 +41,16 @@ __all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot",
 
 class HalfspaceError(RuntimeError):
     """The half-space solver did not converge or the grid could not contain the patch."""
+
+
+@dataclass(frozen=True)
+class _Resolution:
+    cells: int
+    coarse_cells: int
+    max_refinements: int
+    refine_tol: float
+    edge_cells: int
+    tol: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,8 +179,8 @@ def _blocks(grids, vertical_load: bool):
 
 def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRailPose, material: Material = Material(),
                *, normal_force: float | None = None, vertical_load: float | None = None, cells: int = 64,
-               coarse_cells: int = 24, refine_tol: float = 0.01, max_refinements: int = 0, du: float = 2e-5,
-               depth_hint: float | None = None, tol: float = 1e-8) -> PoseSolution:
+               coarse_cells: int = 24, refine_tol: float = 0.01, max_refinements: int = 0, edge_cells: int = EDGE_CELLS,
+               du: float = 2e-5, depth_hint: float | None = None, tol: float = 1e-8) -> PoseSolution:
     """Half-space solution of a wheel-rail pose at a prescribed load (or as the pose stands).
 
     Parameters
@@ -188,6 +202,9 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         Cells across the rigid overlap of the coarse (locating) solve.
     refine_tol, max_refinements
         Optional doublings of ``cells`` while the total area changes by more than ``refine_tol``.
+    edge_cells : int
+        Lateral cells across the local contact width of the sharpest curvature under a patch
+        (:mod:`.resolution`; 0: the ``cells`` rule alone).
     du : float
         Lateral sampling of the profiles for the interference search [m].
     depth_hint : float, optional
@@ -213,6 +230,9 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         raise ValueError(f"half-space solve: {name} must be > 0 N, got {load!r}")
     if not (cells >= 8 and coarse_cells >= 8):
         raise ValueError(f"half-space solve: cells and coarse_cells must be >= 8, got {cells!r}, {coarse_cells!r}")
+    if not (isinstance(edge_cells, (int, np.integer)) and edge_cells >= 0):
+        raise ValueError(f"half-space solve: edge_cells must be an integer >= 0, got {edge_cells!r}")
+    res = _Resolution(cells, coarse_cells, max_refinements, refine_tol, int(edge_cells), tol)
     ig = InterferenceGeometry(wheel, section, du=du)
     solver_kw = dict(load=load, approach=None if load is not None else 0.0)
     vload = vertical_load is not None
@@ -239,8 +259,7 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         return PoseSolution([], pose_c, info=info)
 
     # -- 2. fine grids sized from the coarse patches (through one intermediate resolution)
-    grids, sol, change = _fine(geom, groups, live, grids_c, sol_c, cells, coarse_cells, max_refinements, refine_tol,
-                               material, vload, solver_kw, tol, info)
+    grids, sol, change = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info)
     # -- 3. a patch whose centre lies where the rail is inclined differently from its tangent plane (a yawed
     #       flange: the patch runs down the flange) is solved again in the plane at its centre
     for _ in range(2):
@@ -259,8 +278,7 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         live = [live[j] for j in keep]
         if not live:
             return PoseSolution([], pose_c, info=info)
-        grids, sol, change = _fine(geom, groups, live, grids_c, _Sol(pres_c), cells, coarse_cells, max_refinements,
-                                   refine_tol, material, vload, solver_kw, tol, info)
+        grids, sol, change = _fine(geom, groups, live, grids_c, _Sol(pres_c), res, material, vload, solver_kw, info)
     info["grid_cells"] = [g.shape for g in grids]
     info["converged"] = sol.converged
     alpha = sol.approach if load is not None else 0.0
@@ -282,33 +300,47 @@ class _Sol:
         self.pressures = pressures
 
 
-def _fine(geom, groups, live, grids_c, sol_c, cells, coarse_cells, max_refinements, refine_tol, material, vload,
-          solver_kw, tol, info):
-    """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one."""
+def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info):
+    """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one;
+    at ``cells`` and above, a level is solved again with finer lateral cells while the sharp-curvature rule
+    (:mod:`.resolution`) asks for them."""
     boxes = {k: grids_c[k].box(sol_c.pressures[k] > 0) for k in live}
     margins = {k: (grids_c[k].dx, grids_c[k].ds) for k in live}
     src = ([grids_c[k] for k in live], [sol_c.pressures[k] for k in live])
-    levels = ([cells // 2] if cells // 2 >= 2 * coarse_cells // 3 else []) + [cells * 2**i for i in range(max_refinements + 1)]
+    cells = res.cells
+    levels = ([cells // 2] if cells // 2 >= 2 * res.coarse_cells // 3 else []) + [cells * 2**i for i in
+                                                                                range(res.max_refinements + 1)]
+    caps: dict = {}
     prev_area = None
     change = float("nan")
     fine = None
     for n in levels:
         # the intermediate level only starts the next one: a looser tolerance
-        grids, sol = _solve_level(geom, groups, live, boxes, margins, n, src, material, vload, solver_kw,
-                                  tol if n >= cells else max(tol, 1e-6), info)
+        level_tol = res.tol if n >= cells else max(res.tol, 1e-6)
+        for attempt in range(EDGE_PASSES + 1):
+            grids, sol = _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload, solver_kw,
+                                      level_tol, info)
+            src = (grids, sol.pressures)
+            for j, k in enumerate(live):
+                mask = sol.pressures[j] > 0
+                if mask.any():
+                    boxes[k] = grids[j].box(mask)
+                    margins[k] = (2 * grids[j].dx, 2 * grids[j].ds)
+            if n < cells or not res.edge_cells:
+                break
+            finer, capped = edge_caps(geom, live, grids, sol.pressures, boxes, n, material.E_star, res.edge_cells)
+            if capped or (finer and attempt == EDGE_PASSES):
+                info["edge_resolution_capped"] = True       # the grid is the finest the rule may ask for
+            if not finer or attempt == EDGE_PASSES:
+                break
+            caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
         fine = (grids, sol)
-        src = (grids, sol.pressures)
-        for j, k in enumerate(live):
-            mask = sol.pressures[j] > 0
-            if mask.any():
-                boxes[k] = grids[j].box(mask)
-                margins[k] = (2 * grids[j].dx, 2 * grids[j].ds)
         if n < cells:
             continue
         if prev_area is not None:
             change = abs(area - prev_area) / area
-            if change <= refine_tol:
+            if change <= res.refine_tol:
                 break
         prev_area = area
     grids, sol = fine
@@ -364,21 +396,26 @@ def _coarse_solve(geom, groups, windows, coarse_cells, material, vload, solver_k
 
 
 def _recentre(groups, live, grids, pressures, wheel: WheelProfile, section: Profile, geom: PoseGeometry) -> bool:
-    """Move a group's tangent plane to its fine patch's pressure centre where the rail there is inclined by
-    more than 0.02 rad differently (returns whether any moved).
+    """Move a group's tangent plane to its fine patch's pressure centre where the rail under the patch is
+    inclined by more than 0.02 rad differently (returns whether any moved).
 
     The plane starts at the interference's deepest point; on a yawed flange the patch runs down the flange
     (S1002 on UIC60 at 15.6 mrad: from the deepest point at 1.01 rad to a centre 8 mm ahead at 1.22 rad), and
     the plane at the centre represents it better. Without yaw the two coincide on the paper's profiles.
+    The new plane's inclination is the pressure-weighted mean of the rail's over the patch (the plane fitting
+    the loaded rail surface): on a smooth rail the slope at the centre to second order, and still defined on
+    a sharp corner (Run 2's gauge corner, vertex radius 0.05 mm), where the patch wraps the corner from the
+    rail top to ~1 rad and the slope at the centre moves by 0.1 rad with a 5 um shift of the centre.
     """
     moved = False
     for k, g, p in zip(live, grids, pressures):
         if not p.any():
             continue
         w = float(p.sum())
-        u_c = float(p.sum(axis=1) @ g.u) / w
+        rows = p.sum(axis=1)
+        u_c = float(rows @ g.u) / w
         x_c = float(p.sum(axis=0) @ g.x) / w
-        gam = math.atan(float(section.slope_at(u_c)))
+        gam = float(rows @ np.arctan(section.slope_at(g.u))) / w
         if abs(gam - g.gamma) <= 0.02:
             continue
         u_w = min(max(geom.wheel_u(u_c), wheel.u_min), wheel.u_max)
@@ -398,19 +435,21 @@ def _smaller(box, ref, f):
     return (box[0][1] - box[0][0] < f * (ref[0][1] - ref[0][0])) or (box[1][1] - box[1][0] < f * (ref[1][1] - ref[1][0]))
 
 
-def _level_grids(geom, groups, live, boxes, margins, n):
+def _level_grids(geom, groups, live, boxes, margins, n, caps):
     grids = []
     for k in live:
         (x0, x1), (s0, s1) = boxes[k]
         mx, ms = margins[k]
-        grids.append(GroupGrid(geom, groups[k], (x0 - mx, x1 + mx), (s0 - ms, s1 + ms), (x1 - x0) / n, (s1 - s0) / n))
+        ds = min((s1 - s0) / n, caps.get(k, math.inf))
+        grids.append(GroupGrid(geom, groups[k], (x0 - mx, x1 + mx), (s0 - ms, s1 + ms), (x1 - x0) / n, ds))
     return grids
 
 
-def _solve_level(geom, groups, live, boxes, margins, n, src, material, vload, solver_kw, tol, info):
-    """Grids with ``n`` cells across each patch box, solved from ``src = (grids, pressures)``; enlarged
-    while a patch reaches its grid's edge, re-sized once when it came out much smaller than its box."""
-    grids = _level_grids(geom, groups, live, boxes, margins, n)
+def _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload, solver_kw, tol, info):
+    """Grids with ``n`` cells across each patch box (lateral cells no larger than ``caps[k]``), solved from
+    ``src = (grids, pressures)``; enlarged while a patch reaches its grid's edge, re-sized once when it came
+    out much smaller than its box."""
+    grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
     start = [_interp_onto(go, po, gn) for go, po, gn in zip(*src, grids)]
     for attempt in range(5):
         sol = solve_normal(_blocks(grids, vload), material.E_star, **solver_kw, initial=start, tol=tol)
@@ -432,7 +471,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, src, material, vload, so
         if not redo:
             return grids, sol
         old = (grids, sol.pressures)
-        grids = _level_grids(geom, groups, live, boxes, margins, n)
+        grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
         start = [_interp_onto(go, po, gn) for go, po, gn in zip(*old, grids)]
     raise HalfspaceError("half-space solve: the contact still reaches the fine grid's edge after enlarging it")
 
@@ -440,7 +479,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, src, material, vload, so
 def halfspace_snapshot(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRailPose,
                        normal_force: float | None = None, material: Material = Material(), *,
                        cells: int = 64, refine_tol: float = 0.01, max_refinements: int = 0,
-                       du: float = 2e-5) -> list[ReferencePatch]:
+                       edge_cells: int = EDGE_CELLS, du: float = 2e-5) -> list[ReferencePatch]:
     """Half-space reference patches (shape and pressure) of a wheel on a rail for a pose.
 
     Parameters
@@ -459,6 +498,8 @@ def halfspace_snapshot(wheel: WheelProfile, rail: Profile | RailSurface, pose: W
         Cells across each patch along x and across it (:func:`solve_pose`).
     refine_tol, max_refinements
         Optional resolution doublings while the area changes by more than ``refine_tol``.
+    edge_cells : int
+        Lateral cells across the local contact width of a sharp curvature (:func:`solve_pose`).
     du : float
         Lateral sampling of the profiles for the interference search [m].
 
@@ -468,7 +509,7 @@ def halfspace_snapshot(wheel: WheelProfile, rail: Profile | RailSurface, pose: W
         One per connected contact patch, ordered by lateral position (empty: no contact).
     """
     return solve_pose(wheel, rail, pose, material, normal_force=normal_force, cells=cells, refine_tol=refine_tol,
-                      max_refinements=max_refinements, du=du).patches
+                      max_refinements=max_refinements, edge_cells=edge_cells, du=du).patches
 
 
 def _patches_from(gr: GroupGrid, pressure, approach: float, group: int) -> list[ReferencePatch]:
