@@ -225,3 +225,27 @@ def test_creep_at_pose_is_what_the_model_reports():
     assert c.Fx == pytest.approx(p.creep_force_x, rel=1e-6) and c.Fy == pytest.approx(p.creep_force_y, rel=1e-6)
     assert c.Mz == pytest.approx(p.spin_moment, rel=1e-6, abs=1e-9)
     assert 0 < c.adhesion_area < c.patch.area and np.count_nonzero(c.slip) > 0
+
+
+def test_creep_on_a_sharp_edge_patch_is_solved_on_the_base_grid():
+    """Run 2 centred (the tread cut at the gauge corner): the normal solve refines its lateral cells ~5x for the
+    pressure peak at the corner; the tangential problem is solved on the 64-cell solution before that (its
+    ``base``). The creep forces on the refined grid agree within the 64-cell accuracy of the exact reference on
+    smooth patches (1.7 % of mu N against Kalker's linear theory, README), and on the same patches."""
+    import dataclasses
+    scn_loader = pytest.importorskip("scenarios.loader")
+    from contact_models.normal.halfspace import solve_pose
+    from contact_models.pipelines.halfspace.creep import rolling_on_solution
+    from scenarios.geometry import rail_surface, wheel_profile
+    scn = scn_loader.load_scenario("run2")
+    wheel, rail = wheel_profile(scn), rail_surface(scn, "right").section(0.0)
+    N = 54.5e3
+    sol = solve_pose(wheel, rail, WheelRailPose(vertical=-50e-6), MAT, normal_force=N)
+    assert sol.base is not None and sol.base.grids[0].shape[0] * 3 < sol.grids[0].shape[0]
+    creepages = (1e-3, 5e-4, 0.5)
+    (c,), _ = rolling_on_solution(sol, creepages, MAT)
+    (f,), _ = rolling_on_solution(dataclasses.replace(sol, base=None), creepages, MAT)
+    assert c.patch is sol.base.patches[0] and f.patch is sol.patches[0]
+    muN = MAT.mu * N
+    assert abs(c.Fx - f.Fx) < 0.017 * muN and abs(c.Fy - f.Fy) < 0.017 * muN
+    assert 0 < c.adhesion_area < c.patch.area

@@ -421,11 +421,14 @@ def test_run2_flange_on_the_gauge_corner_is_a_local_hertz_contact():
     assert p.max_pressure == pytest.approx(H.p0, rel=0.11)
     assert p.a == pytest.approx(H.a, rel=0.05)
     assert p.b >= H.b
-    # the plane: the pressure-weighted mean inclination of the rail under the patch, between the rail top and the
-    # steepest loaded point (the corner's slope at the centre moves 0.1 rad with a 5 um shift of the centre)
-    ang = np.arctan(section.slope_at(p.u_r))
-    w = p.pressure.sum(axis=1)
-    assert p.contact_angle == pytest.approx(float(w @ ang) / float(w.sum()), abs=0.02)
+    # the plane: the wheel's tangent at the patch (the smooth body; the rail under the patch turns through more
+    # than 2 MAX_TILT and its slope at the pressure centre moves by 0.1 rad with a 5 um shift of the centre)
+    geom = PoseGeometry(wheel, section, sol.pose, 2e-5)
+    d = (p.y_rail - sol.pose.lateral) / math.cos(sol.pose.yaw)
+    wheel_slope = float(np.interp(d, geom.d, np.gradient(geom.Z, geom.d)))
+    assert p.contact_angle == pytest.approx(math.atan(wheel_slope), abs=0.02)
+    under = np.arctan(section.slope_at(p.u_r[rows]))
+    assert np.ptp(under) > 0.7
 
 
 def test_a_second_valley_beyond_a_steep_hump_stays_out_of_the_flange_window():

@@ -32,7 +32,7 @@ import numpy as np
 
 from ...geometry.profiles import Profile, RailSurface, WheelProfile
 from ...types import Material, PoseError, WheelRailPose
-from .geometry import GroupGrid, PoseGeometry, group_regions, overlap_window
+from .geometry import MAX_TILT, GroupGrid, PoseGeometry, group_regions, overlap_window
 from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps
 from .solver import Block, solve_normal
 
@@ -141,7 +141,14 @@ class PoseSolution:
     pressures : list of numpy.ndarray
         Pressure [Pa] on each grid (all patches of the group).
     info : dict
-        ``iterations`` (coarse + fine CG iterations), ``solves``, ``grid_cells``.
+        ``iterations`` (coarse + fine CG iterations), ``solves``, ``grid_cells``;
+        ``edge_resolution_capped`` when the sharp-curvature rule wanted more than
+        :data:`~.resolution.EDGE_MAX_CELLS` lateral cells.
+    base : PoseSolution or None
+        The solution at the ``cells`` rule before the lateral refinement of a sharp curvature
+        (None when none was needed): the tangential problem's grids
+        (:func:`contact_models.pipelines.halfspace.creep.rolling_on_solution`; creep forces are
+        integrals over the patch, converged there).
     """
 
     patches: list
@@ -149,6 +156,7 @@ class PoseSolution:
     grids: list = field(default_factory=list)
     pressures: list = field(default_factory=list)
     info: dict = field(default_factory=dict)
+    base: "PoseSolution | None" = field(default=None, repr=False)
 
     @property
     def vertical_force(self) -> float:
@@ -259,7 +267,7 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         return PoseSolution([], pose_c, info=info)
 
     # -- 2. fine grids sized from the coarse patches (through one intermediate resolution)
-    grids, sol, change = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info)
+    grids, sol, change, base = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info)
     # -- 3. a patch whose centre lies where the rail is inclined differently from its tangent plane (a yawed
     #       flange: the patch runs down the flange) is solved again in the plane at its centre
     for _ in range(2):
@@ -278,19 +286,24 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         live = [live[j] for j in keep]
         if not live:
             return PoseSolution([], pose_c, info=info)
-        grids, sol, change = _fine(geom, groups, live, grids_c, _Sol(pres_c), res, material, vload, solver_kw, info)
+        grids, sol, change, base = _fine(geom, groups, live, grids_c, _Sol(pres_c), res, material, vload, solver_kw,
+                                         info)
     info["grid_cells"] = [g.shape for g in grids]
     info["converged"] = sol.converged
     alpha = sol.approach if load is not None else 0.0
     pose_f = dataclasses.replace(pose_c, vertical=pose_c.vertical - alpha) if load is not None else pose
-    patches = []
-    for j, (g, p) in enumerate(zip(grids, sol.pressures)):
-        # normal overlap depth reached: alpha plus the deepest overlap of the pose, the larger of the
-        # interference's (parabolic refinement at the region's point) and the grid's (cell centres)
-        approach = alpha * g.cos + max(depth0[live[j]], -float(np.min(g.h)))
-        patches += [dataclasses.replace(rp, area_change=change) for rp in _patches_from(g, p, approach, j)]
-    patches.sort(key=lambda rp: rp.y_rail)
-    return PoseSolution(patches, pose_f, list(grids), list(sol.pressures), info)
+
+    def solution(grids, sol, info, base=None):
+        patches = []
+        for j, (g, p) in enumerate(zip(grids, sol.pressures)):
+            # normal overlap depth reached: alpha plus the deepest overlap of the pose, the larger of the
+            # interference's (parabolic refinement at the region's point) and the grid's (cell centres)
+            approach = alpha * g.cos + max(depth0[live[j]], -float(np.min(g.h)))
+            patches += [dataclasses.replace(rp, area_change=change) for rp in _patches_from(g, p, approach, j)]
+        patches.sort(key=lambda rp: rp.y_rail)
+        return PoseSolution(patches, pose_f, list(grids), list(sol.pressures), info, base)
+
+    return solution(grids, sol, info, None if base is None else solution(*base, {}))
 
 
 class _Sol:
@@ -303,7 +316,8 @@ class _Sol:
 def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info):
     """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one;
     at ``cells`` and above, a level is solved again with finer lateral cells while the sharp-curvature rule
-    (:mod:`.resolution`) asks for them."""
+    (:mod:`.resolution`) asks for them. Returns ``(grids, solution, area change, base)``, ``base`` the
+    ``(grids, solution)`` of the last level before that refinement (None without one)."""
     boxes = {k: grids_c[k].box(sol_c.pressures[k] > 0) for k in live}
     margins = {k: (grids_c[k].dx, grids_c[k].ds) for k in live}
     src = ([grids_c[k] for k in live], [sol_c.pressures[k] for k in live])
@@ -313,7 +327,7 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
     caps: dict = {}
     prev_area = None
     change = float("nan")
-    fine = None
+    fine = base = None
     for n in levels:
         # the intermediate level only starts the next one: a looser tolerance
         level_tol = res.tol if n >= cells else max(res.tol, 1e-6)
@@ -333,6 +347,8 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
                 info["edge_resolution_capped"] = True       # the grid is the finest the rule may ask for
             if not finer or attempt == EDGE_PASSES:
                 break
+            if attempt == 0:
+                base = (grids, sol)
             caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
         fine = (grids, sol)
@@ -344,7 +360,7 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
                 break
         prev_area = area
     grids, sol = fine
-    return grids, sol, change
+    return grids, sol, change, base
 
 
 def _locate(ig, wheel, section, pose, vertical, material, load, vload, depth_hint, coarse_cells, du, solver_kw,
@@ -396,16 +412,16 @@ def _coarse_solve(geom, groups, windows, coarse_cells, material, vload, solver_k
 
 
 def _recentre(groups, live, grids, pressures, wheel: WheelProfile, section: Profile, geom: PoseGeometry) -> bool:
-    """Move a group's tangent plane to its fine patch's pressure centre where the rail under the patch is
-    inclined by more than 0.02 rad differently (returns whether any moved).
+    """Move a group's tangent plane to its fine patch's pressure centre where the rail there is inclined by
+    more than 0.02 rad differently (returns whether any moved).
 
     The plane starts at the interference's deepest point; on a yawed flange the patch runs down the flange
     (S1002 on UIC60 at 15.6 mrad: from the deepest point at 1.01 rad to a centre 8 mm ahead at 1.22 rad), and
     the plane at the centre represents it better. Without yaw the two coincide on the paper's profiles.
-    The new plane's inclination is the pressure-weighted mean of the rail's over the patch (the plane fitting
-    the loaded rail surface): on a smooth rail the slope at the centre to second order, and still defined on
-    a sharp corner (Run 2's gauge corner, vertex radius 0.05 mm), where the patch wraps the corner from the
-    rail top to ~1 rad and the slope at the centre moves by 0.1 rad with a 5 um shift of the centre.
+    A patch that wraps a sharp rail corner (the rail's inclination under it spans more than ``2 MAX_TILT``:
+    Run 2's gauge corner at s_r = 25 m, 0 to 1 rad within 0.15 mm) keeps the deepest point's plane, the
+    wheel's tangent there (the smooth body: it turns 0.004 rad across the patch): no plane represents the
+    rail there, and the rail's slope at the centre moves by 0.1 rad with a 5 um shift of the centre.
     """
     moved = False
     for k, g, p in zip(live, grids, pressures):
@@ -415,8 +431,11 @@ def _recentre(groups, live, grids, pressures, wheel: WheelProfile, section: Prof
         rows = p.sum(axis=1)
         u_c = float(rows @ g.u) / w
         x_c = float(p.sum(axis=0) @ g.x) / w
-        gam = float(rows @ np.arctan(section.slope_at(g.u))) / w
+        gam = math.atan(float(section.slope_at(u_c)))
         if abs(gam - g.gamma) <= 0.02:
+            continue
+        under = np.arctan(section.slope_at(g.u[rows > 0]))
+        if float(np.ptp(under)) > 2 * MAX_TILT:
             continue
         u_w = min(max(geom.wheel_u(u_c), wheel.u_min), wheel.u_max)
         groups[k]["deep"] = dataclasses.replace(groups[k]["deep"], u_rail=u_c, dx=x_c, contact_angle=gam,

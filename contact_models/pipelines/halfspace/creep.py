@@ -178,12 +178,21 @@ def rolling_on_solution(normal: PoseSolution, creepages, material: Material, *, 
     -------
     (list of CreepPatch, list of RollingSolution)
         Patches in the order of ``normal.patches``; one rolling solution per grid.
+
+    Where the normal solution refined its lateral cells for a sharp curvature (``normal.base``: Run 2's
+    gauge corner), the tangential problem is solved on the ``cells``-rule solution before that
+    refinement (same patches): the creep forces are integrals over the patch and converged there (Run 2
+    at s_r = 0, xi 1e-3, eta 5e-4, phi 0.5 1/m: Fx, Fy within 1e-4, Mz 0.4 %, adhesion area 1 % of the
+    refined grid's; 0.3 s instead of 5 s). ``CreepPatch.patch`` is then the base solution's patch.
     """
     pats = normal.patches
     if len(creepages) == 3 and np.ndim(creepages[0]) == 0:
         creepages = [tuple(float(c) for c in creepages)] * len(pats)
     if len(creepages) != len(pats):
         raise ValueError(f"rolling_on_solution: {len(creepages)} creepage triples for {len(pats)} patches")
+    if normal.base is not None and len(normal.base.patches) == len(pats):
+        normal = normal.base
+        pats = normal.patches
     mu = material.mu if mu is None else float(mu)
     out: list = [None] * len(pats)
     sols = []
