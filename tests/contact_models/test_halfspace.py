@@ -400,7 +400,7 @@ def test_run2_flange_on_the_gauge_corner_is_a_local_hertz_contact():
     0.35 rad against it, inside the patch ("contact still reaches the coarse grid's edge after enlarging it").
 
     The patch is a Hertz contact of the corner (a/b ~ 150): against Hertz with the curvatures at its pressure centre,
-    the peak within 11 % (across the patch core, p > 0.87 p_max, the corner's curvature is 7,900-12,100 1/m, and a
+    the peak within 11 % (across the patch core, p > 0.87 p_max, the corner's curvature is 7,700-12,100 1/m, and a
     narrow contact's peak goes as kappa^(1/2), 2-D Hertz: +-11 % over that range), the length within 5 % (a cell of
     64 across, 1.6 %, and the same curvature range entering as kappa^(1/6)); the width at least Hertz's, since on
     the field side the patch runs onto the nearly flat rail top."""

@@ -35,8 +35,9 @@ from ...types import WheelRailPose
 
 __all__ = ["PoseGeometry", "wheel_rail_separation", "group_regions", "GroupGrid", "overlap_window", "MAX_TILT"]
 
-#: Inclination [rad] of the rail against a group's tangent plane beyond which a hump of the separation ends
-#: the plane's window (:func:`overlap_window`).
+#: Inclination [rad] of the rail against a group's tangent plane beyond which the plane no longer stands for the
+#: rail: a hump of the separation there ends the plane's window (:func:`overlap_window`), and a patch under which
+#: the rail's inclination spans more than twice this keeps its first plane (``snapshot._recentre``).
 MAX_TILT = 0.35
 
 

@@ -3,23 +3,25 @@
 The ``cells`` rule of :func:`~contact_models.normal.halfspace.solve_pose` puts a fixed number of cells
 across each patch. That resolves a patch whose separation is smooth on the patch's own scale, not one
 that carries load over a curvature much sharper than the patch: on Run 2 at s_r = 0 the wheel tread
-(patch 16 x 2.3 mm) is cut at the rail's gauge corner, whose radius on the profile as discretised
-(points every 0.1 mm through the thin gauge ellipse of vertex radius 0.048 mm, cubic spline) is
-0.083-0.12 mm. The load the corner carries is locally a 2-D Hertz contact of that radius (its
-contact width on the corner 46 um, the 2-D Hertz width of its line load 0.53 MN/m 45-53 um, the peak
-13.5 GPa between the Hertz peaks 12.8-15.1 GPa of the corner's extreme radii), and the peak pressure
-lies there: with 64 cells across the patch (35 um) it came out anywhere in 10.4-14.4 GPa depending on
-where the cells fell against the corner.
+(patch 16 x 2.3 mm) is cut at the rail's gauge corner, whose radius on the profile as sampled (points
+every 0.1 mm across the thin gauge ellipse of vertex radius 0.048 mm, cubic spline) is 0.083 mm at its
+sharpest. The load the corner carries is locally a 2-D Hertz contact of that radius (contact on the
+rounded part 46 um wide; the 2-D Hertz width of its line load, 0.53 MN/m, is 45-53 um and the Hertz
+peak 12.8-15.1 GPa for the corner's radii 0.085 mm at its sharpest loaded row and 0.12 mm at the peak),
+and the patch's peak pressure lies there. With 64 cells across the patch (35 um) the peak came out
+anywhere in 10.0-14.5 GPa, depending on where the cells fell against the corner.
 
 The rule: a curvature ``kappa`` of the separation carrying pressure ``p`` is locally a 2-D Hertz contact
 of radius ``1/kappa``, of width ``2 b = 4 p / (E* kappa)`` (2-D Hertz: ``b = 2 p0 R / E*``). With the
 patch's largest lateral curvature of the separation ``|kappa_wheel - kappa_rail|`` and its maximum
 pressure, the lateral cell is at most that width over :data:`EDGE_CELLS`. The cell nearest a
-semi-elliptic peak then lies within ``1/N`` of its half-width, ``p0 sqrt(1 - 1/N^2)``: the peak is
-within ``1/(2 N^2)`` = 1.4 % at N = 6 (grid study on the three Run 2 stored poses at s_r = 0, six grid
-offsets each: within 0.5 % of the converged 13.51 GPa; 64 cells: -23 % to +6 %). On a smooth patch the
-width is about the patch's own and the ``cells`` rule is finer: the rule changes nothing there (Run 1's
-patches, Run 2's flange-on-corner patch at s_r = 25 m, which is itself a Hertz contact of the corner).
+semi-elliptic peak then lies within ``1/N`` of its half-width, at ``p0 sqrt(1 - 1/N^2)``: the peak is
+resolved within ``1/(2 N^2)`` = 1.4 % at N = 6. Grid study (the three models' stored poses at s_r = 0,
+grids shifted by fractions of a cell): converged 13.51 GPa (+-0.01 at 2 um cells); at 6.5 um (N = 6)
+13.44-13.58; the rule's own solves 13.43-13.54 GPa on 352-359 x 68 grids. On a smooth patch that width
+is about the patch's own and the ``cells`` rule is finer: the rule changes nothing there (Run 1's
+patches; Run 2's flange-on-corner patch at s_r = 25 m, itself a Hertz contact of the corner, 0.17 mm
+wide, already on 2.6 um cells, its peak within 0.1 % from 32 to 512 cells across).
 """
 
 from __future__ import annotations

@@ -15,6 +15,9 @@ for the normal problem, a fraction of a second to a few seconds with the creep f
   :func:`contact_models.sweep.solve_wheel` uses it. The previous call's approach sizes the next
   solve's first grid (neighbouring shifts of a sweep).
 
+Resolution: ``cells`` cells across each patch, and finer lateral cells where a patch carries load over a
+much sharper curvature (Run 2's gauge corner: :mod:`contact_models.normal.halfspace.resolution`).
+
 Reported per patch: ``y_rail`` = pressure-weighted lateral centre on the rail, ``y_wheel`` the
 wheel-profile point above it, ``contact_angle`` = the tangent plane of the patch's group (rail
 slope at the deepest point), ``penetration`` = normal overlap depth, ``a, b`` = half extents along
