@@ -385,6 +385,29 @@ def test_yawed_flange_patch_lies_in_the_plane_at_its_centre():
     assert sol.vertical_force == pytest.approx(MBENCH.load, rel=1e-9)
 
 
+@pytest.mark.skipif(not (MB / "MBench_S1002_v3.prw").exists(), reason=f"Manchester benchmark profiles not in {MB}")
+def test_a_wheel_started_millimetres_deep_finds_its_flange_window():
+    """S1002 on UIC60 at 8.5 mm and 20.4 mrad, started at vertical 0 (4.3 mm of interference): within the search
+    range of the flange's window the tread lies deeper than the flange, so the window is measured from the flange
+    valley's own bottom (it collapsed to one sample and the coarse grid could never contain the patch). The solve
+    gives the patch of a start near the answer (the sweep's, warm-started from the neighbouring shift)."""
+    from contact_models.sweep import MBENCH, setup_from_files
+    st = setup_from_files(MB / "MBench_S1002_v3.prw", MB / "MBench_UIC60_v3.prr", preset="mbench")
+    off = 0.5 * (st.wheel_distance - st.rail_distance)
+    R0 = st.wheel.nominal_radius
+    pose = WheelRailPose(lateral=off + 0.0085, yaw=0.0085 * MBENCH.yaw_per_shift, speed=st.speed,
+                         spin=st.speed / R0, radius=R0, side="left")
+    rail = st.rail_left.section(0.0)
+    deep = solve_pose(st.wheel, rail, pose, st.material, vertical_load=MBENCH.load)
+    near = solve_pose(st.wheel, rail, dataclasses.replace(pose, vertical=deep.pose.vertical + 1e-5), st.material,
+                      vertical_load=MBENCH.load)
+    assert deep.pose.vertical == pytest.approx(near.pose.vertical, abs=1e-7)
+    (p,), (q,) = deep.patches, near.patches
+    assert p.contact_angle == pytest.approx(q.contact_angle, abs=0.01)
+    assert p.normal_force == pytest.approx(q.normal_force, rel=0.01)
+    assert p.area == pytest.approx(q.area, rel=0.03)          # a cell of 64 across, each way
+
+
 # -- Run 2: the sharp gauge corner ---------------------------------------------------------------------
 def _run2_right():
     scn_loader = pytest.importorskip("scenarios.loader")

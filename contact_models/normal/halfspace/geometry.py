@@ -178,6 +178,15 @@ class GroupGrid:
                 (self.s[rows[0]] - 0.5 * self.ds, self.s[rows[-1]] + 0.5 * self.ds))
 
 
+def _valley_bottom(hv, k: int) -> int:
+    """Index of the local minimum of ``hv`` reached from ``k`` downhill."""
+    while True:
+        j = min((i for i in (k - 1, k + 1) if 0 <= i < hv.size), key=lambda i: hv[i])
+        if not hv[j] < hv[k]:
+            return k
+        k = j
+
+
 def _reach(inside, steep, hv, k: int, step: int) -> int:
     """Last index from ``k`` in direction ``step`` that stays ``inside``, stopping before the separation falls
     again where the rail is ``steep`` against the plane (a hump)."""
@@ -192,8 +201,8 @@ def _reach(inside, steep, hv, k: int, step: int) -> int:
 def overlap_window(geom: PoseGeometry, grp, depth: float, n_lateral: int = 801):
     """Extents ``(x_range, s_range)`` [m] of the group's rigid overlap when pressed ``depth`` [m] deeper.
 
-    The lateral extent is where the normal separation along ``x = x0`` stays within ``depth`` of its
-    minimum (connected around the deepest point), up to a hump of the separation where the rail is
+    The lateral extent is where the normal separation along ``x = x0`` stays within ``depth`` of the
+    minimum of the group's own valley (connected around it), up to a hump of the separation where the rail is
     inclined more than :data:`MAX_TILT` against the plane: the valley beyond it (a nearly touching tread
     beside a flange) would be solved in the wrong plane. A sharp corner's flanks (Run 2's gauge corner,
     vertex radius 0.05 mm: the rail turns by more than MAX_TILT across the patch) rise monotonically and
@@ -209,12 +218,14 @@ def overlap_window(geom: PoseGeometry, grp, depth: float, n_lateral: int = 801):
         a, b = max(lo - half, rail.u_min), min(hi + half, rail.u_max)
         uu = np.linspace(a, b, n_lateral)
         hv = geom.vertical_gap(np.full_like(uu, r.dx), uu) * cg
-        inside = hv <= float(np.min(hv)) + depth
+        # from the group's own valley bottom (the range may hold deeper valleys of other groups: a wheel started
+        # millimetres deep has its tread below its flange)
+        k = _valley_bottom(hv, int(np.argmin(np.abs(uu - r.u_rail))))
+        inside = hv <= float(hv[k]) + depth
         # a second valley of the separation, beyond a hump where the rail is inclined more than MAX_TILT
         # against the plane, belongs to another plane (a nearly touching tread beside a flange): cut at the hump.
         # The rising flanks of a sharp corner stay in (the patch wraps the corner: its own plane is the only one)
         steep = np.abs(np.arctan(rail.slope_at(uu)) - r.contact_angle) > MAX_TILT
-        k = int(np.argmin(np.abs(uu - r.u_rail)))
         i0 = _reach(inside, steep, hv, k, -1)
         i1 = _reach(inside, steep, hv, k, +1)
         open_lo = i0 == 0 and a > rail.u_min
