@@ -1,7 +1,7 @@
 """One KP patch per local maximum of the normal overlap, with the continuous split/merge scheme: compiled.
 
-The same algorithm as :func:`contact_models.normal.kik_piotrowski.kp_patches_per_maximum` (its docstring
-states the scheme; that function is the tested reference of this one), with the results in arrays:
+:func:`kp_patches_per_maximum` (below; its docstring states the scheme) is the object path and the tested
+reference of the compiled :func:`kp_per_maximum`, which gives the same patches in arrays:
 
 * ``mp[k, :N_MP]`` per patch k (in u order): peak overlap ``MP_DELTA`` [m], peak strip ``MP_PEAK``, threshold
   ``MP_THRESHOLD`` [m], separation weight ``MP_WEIGHT``, membership-weighted ``MP_AREA`` [m^2] and
@@ -14,11 +14,13 @@ states the scheme; that function is the tested reference of this one), with the 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba
 import numpy as np
+from scipy.ndimage import maximum_filter1d
 
-__all__ = ["kp_per_maximum", "MP_DELTA", "MP_PEAK", "MP_THRESHOLD", "MP_WEIGHT", "MP_AREA", "MP_WIDTH", "MP_BASIN",
+__all__ = ["MaxPatch", "kp_patches_per_maximum", "kp_per_maximum", "MP_DELTA", "MP_PEAK", "MP_THRESHOLD", "MP_WEIGHT", "MP_AREA", "MP_WIDTH", "MP_BASIN",
            "MP_PARENT", "MP_OWN_AREA", "MP_OWN_WIDTH", "N_MP", "MAX_PEAKS"]
 
 (MP_DELTA, MP_PEAK, MP_THRESHOLD, MP_WEIGHT, MP_AREA, MP_WIDTH, MP_BASIN, MP_PARENT, MP_OWN_AREA,
@@ -231,3 +233,258 @@ def _basin_at(bounds, npk, n, j):  # pragma: no cover - compiled
     while k + 1 <= npk and bounds[k + 1] <= j:
         k += 1
     return k
+
+
+# -- one patch per local maximum of the normal overlap (MUBODyn-like, extended KP) ----------------
+@dataclass(frozen=True, eq=False)
+class MaxPatch:
+    """KP patch of one local maximum of the normal overlap (see :func:`kp_patches_per_maximum`).
+
+    Attributes
+    ----------
+    index : numpy.ndarray of int
+        Strips (indices into the input arrays) that belong to the patch, sorted.
+    weight : numpy.ndarray
+        Their membership in this patch, (0, 1] (< 1 for strips shared with a neighbour).
+    half_length : numpy.ndarray
+        KP half-length ``L = sqrt(2 R/cos(g) (d - t))`` of those strips [m].
+    strip_width : numpy.ndarray
+        Contact width of those strips along the surface [m] (edge strips interpolated).
+    delta : float
+        Peak normal overlap of the maximum [m].
+    i_peak : int
+        Strip index of the peak.
+    threshold : float
+        Overlap level ``t`` bounding the patch [m] (``(1 - eps) delta`` for a separate patch).
+    separation_weight : float
+        w in [0, 1]: 1 for a separate maximum, 0 for one that has merged into its parent.
+    area, width : float
+        Membership-weighted area [m^2] and width [m].
+    basin : int
+        Id of the maximum (basins are numbered from -u to +u).
+    parent : int or None
+        Basin id of the higher maximum this one merges into (None for a separate one).
+    own_area, own_width : float
+        Area [m^2] and width [m] of the basin's own strips above its threshold, unweighted
+        (for force laws that must be evaluated on whole patches, see the pipeline).
+    """
+
+    index: np.ndarray
+    weight: np.ndarray
+    half_length: np.ndarray
+    strip_width: np.ndarray
+    delta: float
+    i_peak: int
+    threshold: float
+    separation_weight: float
+    area: float
+    width: float
+    basin: int = 0
+    parent: int | None = None
+    own_area: float = 0.0
+    own_width: float = 0.0
+
+    @property
+    def equivalent_ellipse(self) -> tuple[float, float]:
+        """(a, b) [m] with the patch's area and width (Fig. 5a): b = W/2, a = Area/(pi b)."""
+        b = 0.5 * self.width
+        return self.area / (math.pi * b), b
+
+    @property
+    def virtual_penetration(self) -> float:
+        """``delta - threshold`` [m] (eps delta for a separate patch)."""
+        return self.delta - self.threshold
+
+
+def _strip_widths(f: np.ndarray, fp: np.ndarray, on: np.ndarray, w_strip: np.ndarray) -> np.ndarray:
+    """Contact width of each strip [m]: half a strip towards a neighbour in contact; towards one out of
+    contact, the distance to where f crosses zero (linear interpolation, up to a whole strip)."""
+    n = f.size
+    fl = np.empty(n)
+    fr = np.empty(n)
+    fl[0], fr[-1] = -1.0, -1.0
+    fl[1:], fr[:-1] = f[:-1], f[1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hl_ = np.where(fl > 0.0, 0.5, np.minimum(1.0, fp / (f - fl)))
+        hr_ = np.where(fr > 0.0, 0.5, np.minimum(1.0, fp / (f - fr)))
+    return np.where(on, w_strip * (hl_ + hr_), 0.0)
+
+
+def _single_max_patch(d, radius, gamma, du, eps, p) -> list:
+    """Fast path of :func:`kp_patches_per_maximum` for a single maximum (no hand-over)."""
+    t = (1.0 - eps) * d[p]
+    f = d - t
+    on = f > 0.0
+    idx = np.flatnonzero(on)
+    cg = np.cos(gamma)
+    w_strip = du / cg
+    fp = np.maximum(f, 0.0)
+    cw = _strip_widths(f, fp, on, w_strip)
+    L = np.sqrt(2.0 * radius[idx] / cg[idx] * fp[idx])
+    area = float(np.sum(2.0 * L * w_strip[idx]))
+    width = float(np.sum(cw[idx]))
+    if not (area > 0.0 and width > 0.0):
+        return []
+    return [MaxPatch(index=idx, weight=np.ones(idx.size), half_length=L, strip_width=cw[idx], delta=float(d[p]),
+                     i_peak=p, threshold=float(t), separation_weight=1.0, area=area, width=width, basin=0,
+                     parent=None, own_area=area, own_width=width)]
+
+
+def kp_patches_per_maximum(d: np.ndarray, radius: np.ndarray, gamma: np.ndarray, du: float, eps: float = 0.55,
+                           peak_window: int = 5, max_peaks: int = 8) -> list[MaxPatch]:
+    """One KP patch per local maximum of the normal overlap, with continuous merge/split (extended KP).
+
+    Parameters
+    ----------
+    d : numpy.ndarray
+        Overlap along the rail normal per rail grid strip [m] (positive = penetration; any
+        sign elsewhere, e.g. over the gaps between interference intervals).
+    radius : numpy.ndarray
+        Rolling radius of the wheel point of each strip [m].
+    gamma : numpy.ndarray
+        Contact angle of each strip [rad].
+    du : float
+        Rail grid step [m]; strip width along the surface is ``du / cos(gamma)``.
+    eps : float
+        KP virtual-penetration factor.
+    peak_window : int
+        A local maximum must be the largest value within +-peak_window strips (grid noise).
+    max_peaks : int
+        At most this many maxima (the highest) are kept; lower ones join their neighbours.
+
+    Returns
+    -------
+    list of MaxPatch, ordered by position; empty patches are dropped.
+
+    Notes
+    -----
+    The scheme is ours; the seed's ref. [53] could not be verified. It is continuous in the
+    pose, with the one exception noted below.
+
+    * Each maximum k (peak ``delta_k``) has a prominence: ``delta_k`` minus its key col,
+      the highest of the lowest points on the paths to a higher peak. Gaps between
+      interference intervals count as negative overlap, so separate intervals are simply
+      prominent maxima, and their fusion (the gap closing) changes nothing.
+    * The weight ``w_k = smoothstep(prominence / (eps delta_k))`` is 1 when the saddle lies
+      below the maximum's own KP level ``(1 - eps) delta_k``. The patch is then exactly a
+      KP patch. The weight falls to 0 as the maximum sinks into its parent (the higher
+      peak behind the key col).
+    * The threshold is ``t_k = w_k (1 - eps) delta_k + (1 - w_k) t_parent``. The strips of
+      basin k (between the minima that separate it from its neighbours) with
+      ``d > t_k`` belong to patch k with weight w_k. The rest of their weight goes to the
+      parent's patch, recursively. A maximum that is born (w = 0) or dies therefore adds
+      or removes nothing abruptly.
+    * Two separate patches that touch at a saddle stay two patches (no regrouping). That
+      is the split/merge of Fig. 4 without a jump.
+
+    The exception: two merged maxima of exactly equal height swap parent and child.
+    Continuity is then exact only for mirror-symmetric lobes.
+    """
+    n = d.size
+    if n == 0 or not np.any(d > 0.0):
+        return []
+    m = max(int(peak_window), 1)
+    wmax = maximum_filter1d(d, size=2 * m + 1, mode="constant", cval=-np.inf)
+    cand = (d >= wmax) & (d > 0.0)
+    cand[1:] &= d[1:] > d[:-1]
+    peaks = np.flatnonzero(cand)
+    if peaks.size == 0:
+        peaks = np.array([int(np.argmax(d))])
+    if peaks.size == 1:  # common case: one maximum, a plain KP patch
+        return _single_max_patch(d, radius, gamma, du, eps, int(peaks[0]))
+    order = peaks[np.argsort(-d[peaks], kind="stable")][:max_peaks]
+    peaks = np.sort(order)
+    # basins: split at the minimum of d between consecutive peaks
+    bounds = [0]
+    for p, q in zip(peaks[:-1], peaks[1:]):
+        bounds.append(int(p + np.argmin(d[p:q + 1])))
+    bounds.append(n)
+    basin_of_peak = {int(p): i for i, p in enumerate(peaks)}
+
+    def basin_at(j):
+        return int(np.searchsorted(bounds, j, side="right") - 1) if j < n else len(peaks) - 1
+
+    # prominence and parent, in descending height
+    info = {}
+    for p in order:
+        p = int(p)
+        dp = d[p]
+        col, parent = -np.inf, None
+        hl = np.flatnonzero(d[:p] > dp)
+        if hl.size:
+            jl = int(hl[-1])
+            c = float(np.min(d[jl:p + 1]))
+            if c > col:
+                col, parent = c, basin_at(jl)
+        hr = np.flatnonzero(d[p + 1:] > dp)
+        if hr.size:
+            jr = p + 1 + int(hr[0])
+            c = float(np.min(d[p:jr + 1]))
+            if c > col:
+                col, parent = c, basin_at(jr)
+        k = basin_of_peak[p]
+        if parent is None or parent == k:
+            w = 1.0
+            parent = None
+        else:
+            w = _smoothstep((dp - max(col, 0.0)) / (eps * dp))
+        info[k] = (w, parent)
+    thr = {}
+    for p in order:
+        k = basin_of_peak[int(p)]
+        w, par = info[k]
+        own = (1.0 - eps) * d[int(p)]
+        thr[k] = own if par is None else w * own + (1.0 - w) * thr[par]
+    # membership of basin k's strips in every patch along its ancestry
+    share = {}
+    for k in range(len(peaks)):
+        s, rem, cur = {}, 1.0, k
+        while cur is not None and rem > 1e-15:
+            w, par = info[cur]
+            s[cur] = s.get(cur, 0.0) + rem * w
+            rem *= 1.0 - w
+            cur = par
+        share[k] = s
+    # strips: KP lengths and widths with interpolated edges
+    t_strip = np.empty(n)
+    for k in range(len(peaks)):
+        t_strip[bounds[k]:bounds[k + 1]] = thr[k]
+    f = d - t_strip
+    on = f > 0.0
+    cg = np.cos(gamma)
+    w_strip = du / cg
+    fp = np.maximum(f, 0.0)
+    L = np.sqrt(2.0 * radius / cg * fp)
+    cw = _strip_widths(f, fp, on, w_strip)
+    La2 = 2.0 * L * w_strip
+    out = []
+    for k, p in enumerate(peaks):
+        idx_parts, wt_parts = [], []
+        for b in range(len(peaks)):
+            m_b = share[b].get(k, 0.0)
+            if m_b <= 0.0:
+                continue
+            sl = np.arange(bounds[b], bounds[b + 1])
+            sl = sl[on[sl]]
+            if sl.size:
+                idx_parts.append(sl)
+                wt_parts.append(np.full(sl.size, m_b))
+        if not idx_parts:
+            continue
+        idx = np.concatenate(idx_parts)
+        wt = np.concatenate(wt_parts)
+        o = np.argsort(idx, kind="stable")
+        idx, wt = idx[o], wt[o]
+        area = float(np.dot(wt, La2[idx]))
+        width = float(np.sum(wt * cw[idx]))
+        own = np.arange(bounds[k], bounds[k + 1])
+        own = own[on[own]]
+        own_area = float(np.sum(La2[own]))
+        own_width = float(np.sum(cw[own]))
+        if not (area > 0.0 and width > 0.0) and not (own_area > 0.0 and own_width > 0.0):
+            continue
+        out.append(MaxPatch(index=idx, weight=wt, half_length=L[idx], strip_width=cw[idx], delta=float(d[p]),
+                            i_peak=int(p), threshold=float(thr[k]), separation_weight=float(info[k][0]),
+                            area=area, width=width, basin=k, parent=info[k][1], own_area=own_area,
+                            own_width=own_width))
+    return out

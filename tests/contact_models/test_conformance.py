@@ -161,9 +161,9 @@ def test_tags_select_checks():
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
-from contact_models import ContactModel, ContactResult  # noqa: E402
-from contact_models.kernel import ANGLE, N, PEN, CompiledKernel, patches_from_rows, run_kernel  # noqa: E402
-from contact_models.kernel import VERTICAL  # noqa: E402
+from contact_models import ContactModel, ContactResult, ModelTags, Param  # noqa: E402
+from contact_models.kernel import (A, ANGLE, B, N, PEN, PMAX, VERTICAL, CompiledKernel,  # noqa: E402
+                                   patches_from_rows, run_kernel)
 
 
 @numba.njit(cache=True)
@@ -174,10 +174,8 @@ def _spring_kernel(pose, data, out):  # pragma: no cover - compiled
         return 0                        # no patch
     o = out[0]
     o[:] = 0.0
-    o[ANGLE] = 0.0
-    o[PEN] = pen
-    o[N] = prm[0] * pen ** 1.5          # every column of PATCH_COLUMNS the model knows; NaN for A, B, PMAX
-    o[-3:] = np.nan
+    o[ANGLE], o[PEN], o[N] = 0.0, pen, prm[0] * pen ** 1.5   # the columns of PATCH_COLUMNS the model knows
+    o[A] = o[B] = o[PMAX] = np.nan      # what the model does not know
     return 1
 
 
@@ -186,12 +184,12 @@ class _SpringWithKernel(ContactModel):
 
     name = "spring-kernel"
     description = "test double: a point spring with a compiled kernel"
+    parameters = {"k": Param.number("N/m^1.5", gt=0, doc="stiffness")}
 
     def __init__(self, k: float = 1e11):
         self.k = k
 
     def tags(self):
-        from contact_models import ModelTags
         return ModelTags(creep_forces=False, spin=False, kernel=True)
 
     def _prepare(self):

@@ -1,6 +1,6 @@
 """The compiled building blocks the kernels compose, each against its NumPy/scipy statement: the rail along s
 (rail_track), detection and the normal overlap (geometry.detection vs InterferenceGeometry), the KP patches
-per maximum (normal.kp_per_maximum vs kik_piotrowski.kp_patches_per_maximum) and the row layout contract."""
+per maximum (normal.kp_per_maximum: compiled vs kp_patches_per_maximum) and the row layout contract."""
 
 import dataclasses
 import math
@@ -127,7 +127,7 @@ def test_detection_equals_interference_geometry(run1):
 def test_kp_per_maximum_equals_the_reference():
     """The compiled KP patches per maximum against kp_patches_per_maximum on overlaps with one, two and
     three maxima, merging and separate (thresholds, weights, areas, widths, memberships to 1e-12)."""
-    from contact_models.normal.kik_piotrowski import kp_patches_per_maximum
+    from contact_models.normal.kp_per_maximum import kp_patches_per_maximum
     from contact_models.normal.kp_per_maximum import (MP_AREA, MP_OWN_AREA, MP_PARENT, MP_PEAK, MP_THRESHOLD,
                                                       MP_WEIGHT, MP_WIDTH, N_MP, kp_per_maximum)
 

@@ -229,7 +229,7 @@ def test_lobe_swap_is_continuous_with_band_and_jumps_without():
 
 
 # -- one patch per maximum (MUBODyn-like extended KP) ------------------------------------------
-from contact_models.normal.kik_piotrowski import kp_patches_per_maximum  # noqa: E402
+from contact_models.normal.kp_per_maximum import kp_patches_per_maximum  # noqa: E402
 
 
 def _overlap(geo, vertical, lateral=0.0):

@@ -14,7 +14,7 @@ Per ``evaluate(pose)``
    and its penetration ``delta`` (the refined maximum). The patch is the KP virtual
    penetration ``d > (1 - eps) delta`` (eps = 0.55) within the maximum's basin.
    Merging and splitting follow the continuous scheme of
-   :func:`contact_models.normal.kik_piotrowski.kp_patches_per_maximum` (our stand-in
+   :func:`contact_models.normal.kp_per_maximum.kp_patches_per_maximum` (our stand-in
    for the seed's extended KP [53]). A maximum sinking into a higher one hands its strips
    over smoothly. Separate maxima stay separate patches when they touch. The fusion of two
    interference intervals changes nothing, because the gaps are part of d.
@@ -86,7 +86,7 @@ from ...geometry.rail_track import pack_rail, profile_section
 from ...kernel import N_PATCH, N_POSE, CompiledKernel, patches_from_rows, pose_row
 from ...normal.dissipation import restitution_force
 from ...normal.hertz import hertz_stiffness, hertz_table
-from ...normal.kik_piotrowski import kp_patches_per_maximum
+from ...normal.kp_per_maximum import kp_patches_per_maximum
 from ...normal.kp_closed_form import kp_vs_hertz, strip_area_error
 from ...params import Param
 from ...registry import builtin_model
