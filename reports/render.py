@@ -512,6 +512,30 @@ def _text_page(title: str, paragraphs: list[str]) -> Figure:
     return fig
 
 
+#: Data artists with more points than this are drawn as raster images in the PDF (at :data:`_PDF_DPI`); axes,
+#: labels and text stay vector. A 12,600-sample time series or a shakedown map of 10^5 patches as PDF vector
+#: paths costs seconds per page to write and to display, for no detail a reader can see.
+_PDF_RASTER_POINTS = 2000
+_PDF_DPI = 200
+
+
+def _rasterize_heavy(fig: Figure) -> None:
+    from matplotlib.collections import Collection, QuadMesh
+    from matplotlib.lines import Line2D
+    for ax in fig.axes:
+        for art in ax.get_children():
+            if isinstance(art, QuadMesh):
+                heavy = True
+            elif isinstance(art, Line2D):
+                heavy = len(art.get_xdata(orig=False)) > _PDF_RASTER_POINTS
+            elif isinstance(art, Collection):
+                heavy = len(art.get_offsets()) > _PDF_RASTER_POINTS or len(art.get_paths()) > _PDF_RASTER_POINTS
+            else:
+                heavy = False
+            if heavy:
+                art.set_rasterized(True)
+
+
 def write_pdf(report: Report, path) -> Path:
     import matplotlib
     from matplotlib.backends.backend_pdf import PdfPages
@@ -528,7 +552,8 @@ def write_pdf(report: Report, path) -> Path:
                     pdf.savefig(_text_page(s.title, texts))
                 for b in s.blocks:
                     if isinstance(b, FigureBlock):
-                        pdf.savefig(b.figure)
+                        _rasterize_heavy(b.figure)
+                        pdf.savefig(b.figure, dpi=_PDF_DPI)
                     elif isinstance(b, TableBlock):
                         for page in _table_pages(b):
                             pdf.savefig(page)

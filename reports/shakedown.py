@@ -53,33 +53,41 @@ def line_contact_stresses(x: np.ndarray, z: np.ndarray, mu: float):
     return sx, sz, txz
 
 
-def _min_over_shift(s: np.ndarray, t: np.ndarray, iters: int = 60) -> np.ndarray:
-    """Per row: min over c of max over the row of sqrt((s - c)^2 + t^2) (convex in c: ternary search)."""
-    lo, hi = s.min(axis=1), s.max(axis=1)
+_GOLD = (np.sqrt(5.0) - 1.0) / 2.0
+
+
+def _golden_min(f, lo: np.ndarray, hi: np.ndarray, iters: int) -> np.ndarray:
+    """Per row: the argument of the minimum of the convex ``f`` (row-wise) on ``[lo, hi]``, by golden-section
+    search (one new evaluation per iteration; the bracket shrinks by 0.618 each time)."""
+    c1 = hi - _GOLD * (hi - lo)
+    c2 = lo + _GOLD * (hi - lo)
+    f1, f2 = f(c1), f(c2)
     for _ in range(iters):
-        c1, c2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
-        f1 = np.max((s - c1[:, None]) ** 2 + t ** 2, axis=1)
-        f2 = np.max((s - c2[:, None]) ** 2 + t ** 2, axis=1)
-        left = f1 < f2
+        left = f1 < f2                           # the minimum lies in [lo, c2]
         hi = np.where(left, c2, hi)
         lo = np.where(left, lo, c1)
-    c = (lo + hi) / 2
-    return np.sqrt(np.max((s - c[:, None]) ** 2 + t ** 2, axis=1))
+        c_new = np.where(left, hi - _GOLD * (hi - lo), lo + _GOLD * (hi - lo))
+        f_new = f(c_new)
+        c2, f2, c1, f1 = (np.where(left, c1, c_new), np.where(left, f1, f_new),
+                          np.where(left, c_new, c2), np.where(left, f_new, f2))
+    return (lo + hi) / 2
 
 
-def _enclosing_radius(s: np.ndarray, t: np.ndarray, iters: int = 40) -> np.ndarray:
-    """Per row: radius of the smallest circle enclosing the points (s, t) (nested ternary search, convex)."""
-    lo, hi = t.min(axis=1), t.max(axis=1)
+def _min_over_shift(s: np.ndarray, t: np.ndarray, iters: int = 32) -> np.ndarray:
+    """Per row: min over c of max over the row of sqrt((s - c)^2 + t^2) (convex in c)."""
+    def f(c):
+        return np.max((s - c[:, None]) ** 2 + t ** 2, axis=1)
+    c = _golden_min(f, s.min(axis=1), s.max(axis=1), iters)
+    return np.sqrt(f(c))
 
+
+def _enclosing_radius(s: np.ndarray, t: np.ndarray, iters: int = 32) -> np.ndarray:
+    """Per row: radius of the smallest circle enclosing the points (s, t) (nested golden sections, convex:
+    the radius for a centre height ct is the min over the centre's s of the farthest point)."""
     def inner(ct):
         return _min_over_shift(s, t - ct[:, None], iters)
-
-    for _ in range(iters):
-        c1, c2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
-        left = inner(c1) < inner(c2)
-        hi = np.where(left, c2, hi)
-        lo = np.where(left, lo, c1)
-    return inner((lo + hi) / 2)
+    ct = _golden_min(inner, t.min(axis=1), t.max(axis=1), iters)
+    return inner(ct)
 
 
 @lru_cache(maxsize=4)
