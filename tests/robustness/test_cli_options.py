@@ -310,3 +310,25 @@ def test_contact_sweep_on_the_shipped_profiles_works_with_a_negative_shift_as_ty
     assert rc == 0, err
     import pandas as pd
     assert sorted(pd.read_csv(out)["shift_m"].unique()) == pytest.approx([-0.002, 0.0, 0.002])
+
+
+def test_contact_sweep_preset_alone_takes_the_shipped_profiles(cli, tmp_path):
+    """`--preset mbench` without --run/--wheel: the same rows as with the shipped files given explicitly."""
+    import pandas as pd
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    common = ("--model", "hertz-simple", "--preset", "mbench", "--shift", "-0.004:0.004:0.004", "--load", "10000")
+    rc, _, err = cli("contact", "sweep", *common, "--out", a)
+    assert rc == 0, err
+    rc, _, err = cli("contact", "sweep", *common, "--wheel", WHEEL, "--rail", RAIL, "--out", b)
+    assert rc == 0, err
+    pd.testing.assert_frame_equal(pd.read_csv(a), pd.read_csv(b))
+
+
+@pytest.mark.parametrize("extra, key, words", [
+    ((), "--run/--wheel", ("expected one of them", "got neither")),
+    (("--preset", "mbench", "--rail", str(RAIL)), "--rail", ("goes with --wheel",)),
+])
+def test_contact_sweep_without_profiles_is_refused(cli, tmp_path, extra, key, words):
+    rc, _, err = cli("contact", "sweep", "--model", "hertz-simple", "--shift", "0:0:1", "--load", "10000",
+                     *extra, "--out", tmp_path / "s.csv")
+    assert_refused(rc, err, 64, key, *words)

@@ -98,16 +98,17 @@ def value_or_range(param: Param, what: str):
 
 def _geometry_options(s) -> None:
     """Where the wheelset runs: a scenario's profiles or two profile files, and the track's geometry."""
-    src = s.add_mutually_exclusive_group(required=True)
+    src = s.add_mutually_exclusive_group()
     src.add_argument("--run", help="take wheel and rail profiles from a scenario (run1, run2, run3 or a YAML path)")
-    src.add_argument("--wheel", help="wheel profile file (SIMPACK .prw, type = 1); needs --rail")
+    src.add_argument("--wheel", help="wheel profile file (SIMPACK .prw, type = 1); needs --rail (default with "
+                     "--preset mbench: the shipped S1002 and UIC60 files)")
     s.add_argument("--rail", help="rail profile file (SIMPACK .prr, type = 0); with --wheel")
     s.add_argument("--yaw", type=number(_YAW), default=0.0, help="wheelset yaw [rad] (default 0)")
     s.add_argument("--yaw-per-shift", type=number(_YAW_PER_SHIFT), default=0.0,
                    help="extra yaw per metre of shift [rad/m] (Manchester A-2.2: 2.4 rad/m)")
     s.add_argument("--load", required=True, type=number(_LOAD), help="vertical wheel load [N], in (0, 1e7]")
     s.add_argument("--preset", choices=("mbench",), help="track/wheelset/material values of the Manchester "
-                   "contact benchmark case A-2.2")
+                   "contact benchmark case A-2.2 (without --run/--wheel: on its shipped S1002 and UIC60 profiles)")
     s.add_argument("--gauge", type=number(_LENGTH), help="track gauge [m] (with --wheel/--rail)")
     s.add_argument("--flange-back", type=number(_LENGTH), help="flange-back distance [m] (with --wheel/--rail)")
     s.add_argument("--rail-distance", type=number(_LENGTH),
@@ -253,6 +254,14 @@ def _setup(args):
             raise ConfigError("--rail: goes with --wheel, not with --run")
         from scenarios.sweep_setup import track_setup
         setup = track_setup(args.run)
+    elif not args.wheel:
+        if args.preset != "mbench":
+            raise ConfigError("--run/--wheel: expected one of them (a scenario, or --wheel and --rail profile files; "
+                              "--preset mbench alone takes the shipped Manchester benchmark profiles), got neither")
+        if args.rail:
+            raise ConfigError("--rail: goes with --wheel")
+        from contact_models.geometry.simpack import mbench_profiles
+        setup = sweep.setup_from_files(*mbench_profiles(), preset="mbench", radius=args.radius)
     else:
         if not args.rail:
             raise ConfigError("--wheel: needs --rail (the rail profile file)")
