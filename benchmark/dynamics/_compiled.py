@@ -158,10 +158,12 @@ def contact_all_(t, y, sysa, ka, bufs, only, err):
     """Poses of the four wheels at (t, y), then the kernel of each wheel (only wheel ``only`` if >= 0).
 
     Returns 0, or -1 with ``err`` filled. ``sysa = (P, sb0, cs0, ch, ckap, cth, fns)`` with ``fns``
-    from :func:`dynamics_functions`; ``bufs = (poses, frames, pat, npat, fw, susp, counters)``.
+    from :func:`dynamics_functions`; ``bufs = (poses, frames, pat, npat, fw, susp, counters)``;
+    ``ka = (left kernel, leading-left data, right kernel, leading-right data, trailing-left data,
+    trailing-right data)`` (each wheel its own data: its own work buffers and warm starts).
     """
     P, sb0, cs0, ch, ckap, cth, fns = sysa
-    kf0, kd0, kf1, kd1 = ka
+    kf0, kd0, kf1, kd1, kd2, kd3 = ka
     poses, frames, pat, npat, fw, susp, counters = bufs
     fns[0](t, y, P, sb0, cs0, ch, ckap, cth, poses, frames)
     maxp = pat.shape[1]
@@ -173,10 +175,14 @@ def contact_all_(t, y, sysa, ka, bufs, only, err):
             err[0] = E_POSE
             err[1] = w
             return -1
-        if w % 2 == 0:
+        if w == 0:
             n = kf0(row, kd0, pat[w])
-        else:
+        elif w == 1:
             n = kf1(row, kd1, pat[w])
+        elif w == 2:
+            n = kf0(row, kd2, pat[w])
+        else:
+            n = kf1(row, kd3, pat[w])
         counters[C_CONTACT] += 1
         if n < 0:
             err[0] = E_KERNEL

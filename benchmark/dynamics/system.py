@@ -36,6 +36,7 @@ velocity of the wheel centre along the rail, ``V (1 - kappa y_c) + dx_c/dt``.
 
 from __future__ import annotations
 
+import copy
 import math
 import operator
 import time
@@ -224,8 +225,12 @@ class BogieTrackSystem:
             self.pat = np.zeros((4, maxp, KL.N_PATCH))
         self._bufs = (self.poses, self.frames, self.pat, self.npat, self.fw, self.susp, self.counters)
         t_k = time.perf_counter()
+        # the trailing wheels get their own copy of their side's data (tables and work buffers), as if each
+        # wheel had its own model instance: a kernel's warm starts (voco-like's depth, the held rail section)
+        # then follow one wheel instead of alternating between two; the results do not depend on them
         self._ka = (CC.kernel_function(kernels[0], self.poses[0], self.pat[0]), kernels[0].data,
-                    CC.kernel_function(kernels[1], self.poses[1], self.pat[1]), kernels[1].data)
+                    CC.kernel_function(kernels[1], self.poses[1], self.pat[1]), kernels[1].data,
+                    copy.deepcopy(kernels[0].data), copy.deepcopy(kernels[1].data))
         self.kernel_compile_time_s += time.perf_counter() - t_k
         self._contact_all = None
         self.set_curve(self.curve)

@@ -62,6 +62,8 @@ __all__ = [
     "kalker_flexibilities",
     "ellipse_strips",
     "fastsim_strip",
+    "fastsim_batch",
+    "FB_ROWS", "FB_XLE", "FB_H", "FB_G0", "FB_WX", "FB_WY", "FB_SP", "FB_SX", "FB_SY", "FB_SXY", "FB_ADH",
     "semi_ellipse_midpoint_sum",
     "bound_shape",
     "tabulated_flexibilities",
@@ -280,6 +282,69 @@ def fastsim_strip(x_le, h, g0, wx, wy, sp, nx, parabolic, slip, px_f, py_f, x_f,
         px = qx
         py = qy
     return spx, spy, sxpy, n_adh
+
+
+#: Rows of the work array of :func:`fastsim_batch`: inputs (leading edge, half-length, bound amplitude, the
+#: rigid slips wx, wy and the spin slope sp of :func:`fastsim_strip`), then its own state and the results.
+(FB_XLE, FB_H, FB_G0, FB_WX, FB_WY, FB_SP, FB_DX, FB_PX, FB_PY, FB_SX, FB_SY, FB_SXY, FB_ADH) = range(13)
+FB_ROWS = 13
+
+
+@numba.njit(cache=True, error_model="numpy")
+def fastsim_batch(fb, n, nx, shape):  # pragma: no cover - compiled
+    """:func:`fastsim_strip` (with ``shape``) on the n strips ``fb[:, :n]`` at once: the kernels' hot path.
+
+    ``fb`` is a ``(FB_ROWS, >= n)`` array: per strip the inputs ``fb[FB_XLE]`` ... ``fb[FB_SP]`` (the
+    arguments ``x_le, h, g0, wx, wy, sp`` of :func:`fastsim_strip`, every h > 0); on return
+    ``fb[FB_SX], fb[FB_SY], fb[FB_SXY]`` hold its three integrals and ``fb[FB_ADH]`` its number of adhering
+    elements. ``shape``: :func:`bound_shape` of the nx elements.
+
+    The same floating-point operations as :func:`fastsim_strip`, strip by strip (bit-identical results), but
+    the march runs element by element over all strips, and the slip test is a select instead of a branch:
+    the inner loop over strips has no data-dependent branch, so it vectorises (the branch of the strip-wise
+    march mispredicts on the strips that alternate between adhesion and slip).
+    """
+    dxa, px, py = fb[FB_DX], fb[FB_PX], fb[FB_PY]
+    xle, g0a, wxa, wya, spa = fb[FB_XLE], fb[FB_G0], fb[FB_WX], fb[FB_WY], fb[FB_SP]
+    spx, spy, sxpy, nad = fb[FB_SX], fb[FB_SY], fb[FB_SXY], fb[FB_ADH]
+    ha = fb[FB_H]
+    for j in range(n):
+        dxa[j] = 2.0 * ha[j] / nx
+        px[j] = 0.0
+        py[j] = 0.0
+        spx[j] = 0.0
+        spy[j] = 0.0
+        sxpy[j] = 0.0
+        nad[j] = 0.0
+    for i in range(1, nx + 1):
+        sh = shape[i - 1]
+        c1 = i - 0.5
+        first = i == 1
+        c2 = i - 1.0
+        for j in range(n):
+            dx = dxa[j]
+            xe = xle[j] - c1 * dx           # element centre
+            if first:
+                ds = 0.5 * dx               # leading edge -> first centre
+                xm = xle[j] - 0.25 * dx
+            else:
+                ds = dx
+                xm = xle[j] - c2 * dx       # midway between two centres
+            qx = px[j] - ds * wxa[j]
+            qy = py[j] - ds * (wya[j] + spa[j] * xm)
+            g = g0a[j] * sh
+            t2 = qx * qx + qy * qy
+            sl = t2 > g * g
+            f = g / math.sqrt(t2)
+            f = f if sl else 1.0
+            qx *= f
+            qy *= f
+            nad[j] += 0.0 if sl else 1.0
+            spx[j] += qx * dx
+            spy[j] += qy * dx
+            sxpy[j] += xe * qy * dx
+            px[j] = qx
+            py[j] = qy
 
 
 @numba.njit(cache=True)

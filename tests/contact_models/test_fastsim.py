@@ -230,3 +230,35 @@ def test_strip_closed_form_spin_equivalent_is_exact_in_full_adhesion(bound):
     cf = fastsim_strip_closed_form(y, dy, x_le, h, pmax, 0.0, 0.0, L[0], L[1], 0.3, phi=1e-4, L3=L[2], bound=bound)
     fs = fastsim_strips(y, dy, x_le, h, pmax, 0.0, 0.0, 1e-4, L, 0.3, nx=2000, bound=bound)
     assert cf.Fy == pytest.approx(fs.Fy, rel=1e-4) and cf.Mz == pytest.approx(fs.Mz, rel=1e-4)
+
+
+def test_batched_march_is_the_strip_march_bit_for_bit():
+    """fastsim_batch (the kernels' hot path: all strips element by element, the slip test a select) performs
+    the floating-point operations of fastsim_strip strip by strip, so its integrals and adhesion counts are
+    identical, on strips in adhesion, partial slip and full slip, with and without spin."""
+    from contact_models.tangential import fastsim as fs
+
+    rng = np.random.default_rng(7)
+    nx, n = 12, 57
+    shape = np.zeros(nx)
+    fs.bound_shape(nx, False, shape)
+    fb = np.zeros((fs.FB_ROWS, n))
+    h = rng.uniform(0.5e-3, 6e-3, n)
+    fb[fs.FB_XLE] = h + rng.normal(0.0, 1e-3, n)
+    fb[fs.FB_H] = h
+    fb[fs.FB_G0] = rng.uniform(0.2e9, 1.5e9, n)
+    # slips from far below to far above the bound's scale g0/h (adhesion ... full slip), a third without spin
+    scale = fb[fs.FB_G0] / h * 10.0 ** rng.uniform(-3.0, 1.5, n)
+    fb[fs.FB_WX] = scale * rng.normal(size=n)
+    fb[fs.FB_WY] = scale * rng.normal(size=n)
+    fb[fs.FB_SP] = np.where(np.arange(n) % 3 == 0, 0.0, scale / h * rng.normal(size=n))
+    fs.fastsim_batch(fb, n, nx, shape)
+    none = np.zeros(0)
+    adh = []
+    for j in range(n):
+        sx, sy, sxy, na = fs.fastsim_strip(fb[fs.FB_XLE, j], h[j], fb[fs.FB_G0, j], fb[fs.FB_WX, j], fb[fs.FB_WY, j],
+                                           fb[fs.FB_SP, j], nx, False, none > 0, none, none, none, False, shape)
+        assert (fb[fs.FB_SX, j], fb[fs.FB_SY, j], fb[fs.FB_SXY, j], fb[fs.FB_ADH, j]) == (sx, sy, sxy, na)
+        adh.append(na)
+    # the sample covers every regime: full slip, full adhesion and partial slip
+    assert 0 in adh and nx in adh and any(0 < a < nx for a in adh)

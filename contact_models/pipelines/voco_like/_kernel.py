@@ -3,9 +3,13 @@ strip, for one wheel (the method: :mod:`.model`; the contract: :mod:`contact_mod
 
 ``data`` (built by :func:`pack`): ``(prm, tabs, work)``. ``prm`` is indexed by the ``P_*`` constants;
 ``tabs = (s, z0, tau, zwc, Kh, lo, cnt, off, Z, K, C, zr, slope, kal)`` are the arrays of
-:class:`~.tables.VocoTables` plus the packed Kalker table; ``work = (strips, outline, outline_n, totals, nodes)``
-with strip rows ``S_*``, the wheel totals ``T_*`` (eq. (3) Y and Q, the contact level, the vertical
-interference and the STRIPES depth) of the last call and the four table nodes of the current lookup.
+:class:`~.tables.VocoTables` plus the packed Kalker table; ``work = (strips, outline, outline_n, totals, nodes,
+index, fastsim)`` with strip rows ``S_*``, the wheel totals ``T_*`` (eq. (3) Y and Q, the contact level, the
+vertical interference and the STRIPES depth) of the last call, the four table nodes of the current lookup,
+integer rows ``I_*`` (the strips that can carry load, the strips FASTSIM marches) and the work array of
+:func:`~contact_models.tangential.fastsim.fastsim_batch`.
+
+Where the time goes, and what the kernel avoids doing: :mod:`._strips` (the strip-level helpers).
 """
 
 from __future__ import annotations
@@ -19,8 +23,9 @@ from ...geometry.kinematics import point_slip, pose_trig
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL, S, SPEED, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, Z_RAIL)
 from ...uniform_table import bracket
-from ...tangential.fastsim import bound_shape, fastsim_strip, tabulated_flexibilities
-from ...tangential.strip_closed_form import fastsim_strip_closed, strip_spin_slip
+from ...tangential.fastsim import FB_ROWS, bound_shape
+from ._strips import (DEPTH_MARGIN, argmin, candidates, depth, gather_z, strip_creep, strip_kc, strip_kc_runs,
+                      strip_loads_runs, weights)
 
 __all__ = ["pack", "voco_kernel", "MAX_PATCHES", "ERR_RANGE", "ERR_PATCHES", "ERR_WIDTH", "CREEP_METHODS"]
 
@@ -39,8 +44,11 @@ SPIN_SHARE_LIMIT = 0.1
 (P_KZ, P_KY, P_CY, P_CZ, P_MU, P_G, P_NX, P_GAP, P_R0, P_KLO, P_DY, P_U0, P_DU, P_SLO, P_SHI, P_METHOD, P_YLO,
  P_YHI, P_SPIN_LIMIT) = range(19)
 N_PRM = 19
-(S_Z, S_K, S_C, S_ZR, S_SL, S_WK, S_CS, S_SN, S_DELTA, S_FN, S_HA, S_XI, S_ETA, S_PHI, S_SHAPE) = range(15)
-N_STRIP_ROWS = 15
+(S_Z, S_K, S_C, S_ZR, S_SL, S_WK, S_CS, S_SN, S_DELTA, S_FN, S_HA, S_XI, S_ETA, S_PHI, S_SHAPE, S_WSUM, S_SX,
+ S_SY, S_SXY, S_CZ, S_CW) = range(21)
+N_STRIP_ROWS = 21
+#: integer work rows: strips that can carry load (ascending), the strips of the FASTSIM batch
+(I_CAND, I_MARCH) = range(2)
 (T_Y, T_Q, T_YC, T_ZD, T_DEPTH) = range(5)
 N_TOTALS = 5
 
@@ -66,11 +74,11 @@ def pack(model, tab, kal: tuple) -> tuple:
             kal)
     work = (np.zeros((N_STRIP_ROWS, max(nmax, int(model.cells_x) + 1))),
             np.zeros((MAX_PATCHES, 2 * nmax + 1 if model.outline else 1, 2)), np.zeros(MAX_PATCHES, dtype=np.int64),
-            np.zeros(N_TOTALS), np.zeros((4, 4)))
+            np.zeros(N_TOTALS), np.zeros((4, 4)), np.zeros((2, nmax), dtype=np.int64), np.zeros((FB_ROWS, nmax)))
     return (prm, tabs, work)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _s_nodes(sn, s_lo, s_hi, s):  # pragma: no cover - compiled
     """(k0, k1, w): the two sections around track position s and the weight of k1 (linear in s)."""
     n = sn.size
@@ -83,7 +91,7 @@ def _s_nodes(sn, s_lo, s_hi, s):  # pragma: no cover - compiled
     return k, k + 1, min(max(w, 0.0), 1.0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _y_index(y, dy, k_lo, ny):  # pragma: no cover - compiled
     """(j, w): lattice interval of lateral position y and its weight (independent of the tabulated range)."""
     q = y / dy
@@ -97,14 +105,14 @@ def _y_index(y, dy, k_lo, ny):  # pragma: no cover - compiled
     return j, w
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _lookup2(tab, k0, k1, ws, j, wy):  # pragma: no cover - compiled
     a = (1.0 - wy) * tab[k0, j] + wy * tab[k0, j + 1]
     b = (1.0 - wy) * tab[k1, j] + wy * tab[k1, j + 1]
     return (1.0 - ws) * a + ws * b
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _nodes(tabs, k0, k1, ws, j, wy, nd):  # pragma: no cover - compiled
     """The four nodes around (s, y): their weights and windows in ``nd[q] = (w, lo, cnt, off)``, and the
     union window of those with strips: (first grid index, number of strips)."""
@@ -126,89 +134,7 @@ def _nodes(tabs, k0, k1, ws, j, wy, nd):  # pragma: no cover - compiled
     return a, b - a
 
 
-@numba.njit(cache=True)
-def _gather_z(tabs, nd, a, n, big, wz):  # pragma: no cover - compiled
-    """Lifted gaps of the union window interpolated from the four nodes (a node without the strip -> ``big``,
-    beyond its gap window)."""
-    Z = tabs[8]
-    for i in range(n):
-        wz[i] = 0.0
-    for q in range(4):
-        w = nd[q, 0]
-        if w == 0.0:
-            continue
-        l0, c0, o0 = int(nd[q, 1]), int(nd[q, 2]), int(nd[q, 3])
-        for i in range(n):
-            g = a + i - l0
-            wz[i] += w * (Z[o0 + g] if 0 <= g < c0 else big)
-
-
-@numba.njit(cache=True)
-def _strip_kc(tabs, nd, a, i):  # pragma: no cover - compiled
-    """Stiffness k and half-length factor c of strip i, interpolated over the nodes that have it."""
-    K, C = tabs[9], tabs[10]
-    k = 0.0
-    c = 0.0
-    wsum = 0.0
-    for q in range(4):
-        w = nd[q, 0]
-        if w == 0.0:
-            continue
-        g = a + i - int(nd[q, 1])
-        if 0 <= g < int(nd[q, 2]):
-            o = int(nd[q, 3]) + g
-            k += w * K[o]
-            c += w * C[o]
-            wsum += w
-    if wsum > 0.0:
-        return k / wsum, c / wsum
-    return k, c
-
-
-@numba.njit(cache=True)
-def _depth(st, n, Q, z_start):  # pragma: no cover - compiled
-    """STRIPES depth z_d with sum k cos^2 (z_d - z_i)+ = Q (strip weights w_i = k_i cos^2 in st[S_WK]).
-
-    The active-set iteration (Newton on the convex, piecewise-linear load), from ``z_start`` (e.g. the
-    previous call's depth) or, if that is not usable, from the deepest strip alone; the result is the
-    exact root of the final active set, summed in strip order, whatever the start.
-    """
-    wz, wk = st[S_Z], st[S_WK]
-    z = z_start
-    for _ in range(200):
-        F = -Q
-        dF = 0.0
-        for i in range(n):
-            if wz[i] < z:
-                F += wk[i] * (z - wz[i])
-                dF += wk[i]
-        if dF <= 0.0:       # the start lies below every strip: restart from the deepest one
-            imin = 0
-            for i in range(n):
-                if wz[i] < wz[imin]:
-                    imin = i
-            z = wz[imin] + Q / wk[imin]
-            continue
-        znew = z - F / dF
-        # converged when the active set no longer changes: recompute the root from it in strip order
-        same = True
-        for i in range(n):
-            if (wz[i] < z) != (wz[i] < znew):
-                same = False
-                break
-        z = znew
-        if same:
-            num = Q
-            den = 0.0
-            for i in range(n):
-                if wz[i] < z:
-                    num += wk[i] * wz[i]
-                    den += wk[i]
-            return num / den
-    return z
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _lateral_balance(pose, tabs, prm, k0, k1, ws, ds_nodes, y_eff, mcorr):  # pragma: no cover - compiled
     """Eq. (6): the contact level y_c with K_y (y_w - y_c) + C_y (ydot - ycdot) + Y_n(y_c) = 0 (Newton on the
     table lookups) and the vertical law there. Returns (y_c, Q, z_delta, dz_delta/dt); Q <= 0: no contact."""
@@ -255,58 +181,11 @@ def _lateral_balance(pose, tabs, prm, k0, k1, ws, ds_nodes, y_eff, mcorr):  # pr
     return yc, Q, zd, zdd
 
 
-@numba.njit(cache=True)
-def _strip_creep(st, i0, i1, a, up, cgp, nx, method, mu, G, ap, bp, kal, prm):  # pragma: no cover - compiled
-    """Creep forces of the strips i0:i1 of one patch: (Fx, T_u, T_z, Mz) (module docstring of .model)."""
-    cs, sn, fn, ha = st[S_CS], st[S_SN], st[S_FN], st[S_HA]
-    xi_a, eta_a, phi_a = st[S_XI], st[S_ETA], st[S_PHI]
-    u0, du = prm[P_U0], prm[P_DU]
-    L1, L2, L3 = tabulated_flexibilities(ap, bp, G, kal)
-    shape = st[S_SHAPE]
-    acc = 0.0
-    for ic in range(nx):
-        acc += shape[ic]
-    none_b = st[S_SHAPE, :0] > 0.0
-    none_f = st[S_SHAPE, :0]
-    Fx = 0.0
-    Tu = 0.0
-    Tz = 0.0
-    Mz = 0.0
-    for q in range(i0, i1):
-        h = ha[q]
-        if h <= 0.0:
-            continue
-        w = du / cs[q]
-        yq = (u0 + (a + q) * du - up) / cgp
-        wx = xi_a[q] / L1
-        wy = eta_a[q] / L2
-        sp = phi_a[q] / L3
-        if method == 1 or abs(sp) * h > prm[P_SPIN_LIMIT] * math.sqrt(wx * wx + wy * wy):
-            # FASTSIM: cells along the strip's local Hertz length, bound normalised so that the cell
-            # pressures sum to f_n (midpoint rule on the semi-ellipse); also the closed form's fallback on
-            # strips whose rigid slip the spin turns within the strip (closed_form_spin_limit)
-            g0 = mu * fn[q] / (acc * (2.0 * h / nx) * w)
-            sx, sy, sxy, _ = fastsim_strip(h, h, g0, wx, wy, sp, nx, False, none_b, none_f, none_f, none_f, False,
-                                           shape)
-        else:
-            # the strip's FASTSIM in closed form, spin by its equivalent constant slips
-            g0 = mu * 2.0 * fn[q] / (math.pi * h * w)
-            wy_f, wy_m = strip_spin_slip(wy, sp, 0.0, h)
-            sx, sy, sxy = fastsim_strip_closed(h, h, g0, wx, wy_f, wy_m, False)
-        fx = sx * w
-        fy = sy * w
-        Fx += fx
-        Tu += fy * cs[q]
-        Tz += fy * sn[q]
-        Mz += (sxy - yq * sx) * w
-    return Fx, Tu, Tz, Mz
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def voco_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): voco-like for one wheel (contract of :mod:`contact_models.kernel`)."""
     prm, tabs, work = data
-    st, ol, ol_n, tot, nd = work
+    st, ol, ol_n, tot, nd, iw, fb = work
     y_w = pose[LATERAL]
     if not (prm[P_YLO] <= y_w <= prm[P_YHI]):
         return ERR_RANGE
@@ -331,13 +210,15 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         return 0
     if n > st.shape[1]:
         return ERR_WIDTH
-    wz = st[S_Z]
-    _gather_z(tabs, nd, a, n, big, wz)
-    mcorr = 1e30  # interpolated lifted gaps (+ roll) may not touch zero: the lift is reduced by their minimum
+    Z, K, C, zr, slope = tabs[8], tabs[9], tabs[10], tabs[11], tabs[12]
+    wz, wk, wc, wzr, wsl, wkc, wsum = st[S_Z], st[S_K], st[S_C], st[S_ZR], st[S_SL], st[S_WK], st[S_WSUM]
+    cz, cw, cand = st[S_CZ], st[S_CW], iw[I_CAND]
+    gather_z(Z, nd, a, n, big, wz)
+    # interpolated lifted gaps (+ roll) may not touch zero: the lift is reduced by their minimum
     for i in range(n):
-        v = wz[i] + sr * (u0 + (a + i) * du - y_eff)
-        if v < mcorr:
-            mcorr = v
+        cz[i] = wz[i] + sr * (u0 + (a + i) * du - y_eff)
+    _, mcorr = argmin(cz, n)
+    mcorr = min(mcorr, 1e30)
     # -- eq. (6): contact level and vertical load -------------------------------------------------
     yc, Q, zd, zdd = _lateral_balance(pose, tabs, prm, k0, k1, ws, ds_nodes, y_eff, mcorr)
     if not Q > 0.0:
@@ -349,85 +230,62 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         return 0
     if n > st.shape[1]:
         return ERR_WIDTH
-    _gather_z(tabs, nd, a, n, big, wz)
-    zr, slope = tabs[11], tabs[12]
-    wk, wc, wzr, wsl = st[S_K], st[S_C], st[S_ZR], st[S_SL]
-    wkc = st[S_WK]
-    zmin = 1e30
-    imin = 0
+    gather_z(Z, nd, a, n, big, wz)
     for i in range(n):
         wz[i] += sr * (u0 + (a + i) * du - yc)
-        if wz[i] < zmin:
-            zmin = wz[i]
-            imin = i
-    # strip weights k cos^2 only where a strip can carry load (below the depth's upper bound)
-    z_up = z_last if z_last > 0.0 else 0.0
+    imin, zmin = argmin(wz, n)
+    if not zmin < 1e30:
+        imin, zmin = 0, 1e30
     for i in range(n):
         wz[i] -= zmin
-        wk[i] = -1.0
-    for it in range(2):
-        # the depth's start: the previous call's, or the deepest strip's alone (an upper bound)
-        zs = z_up if (it == 0 and z_up > 0.0) else -1.0
-        for i in range(n):
-            if wk[i] < 0.0 and (zs < 0.0 or wz[i] < 4.0 * zs or i == imin):
-                wk[i], wc[i] = _strip_kc(tabs, nd, a, i)
-                wsl[i] = (1.0 - ws) * slope[k0, a + i] + ws * slope[k1, a + i]
-                wkc[i] = wk[i] / (1.0 + wsl[i] * wsl[i])
-            elif wk[i] < 0.0:
-                wkc[i] = 0.0
-        if zs < 0.0:
-            zdep = _depth(st, n, Q, wz[imin] + Q / wkc[imin])
-            break
-        zdep = _depth(st, n, Q, zs)
-        complete = True
-        for i in range(n):
-            if wk[i] < 0.0 and wz[i] < zdep:
-                complete = False   # a strip without weight lies below the depth: weigh all and solve again
-                break
-        if complete:
-            break
+    # strip weights k cos^2 only where a strip can carry load: below DEPTH_MARGIN times the previous call's
+    # depth (checked against the depth found; if a strip outside lies below it, all strips are weighed)
+    z_up = z_last if z_last > 0.0 else 0.0
+    zdep = 0.0
+    m = 0
+    done = False
+    if z_up > 0.0:
+        m, zout = candidates(wz, n, False, DEPTH_MARGIN * z_up, imin, cand)
+        strip_kc_runs(K, C, slope, nd, a, k0, k1, ws, wk, wc, wsum, wsl, wkc, cand, m)
+        weights(wz, wkc, cand, m, cz, cw)
+        zdep = depth(cz, cw, m, Q, z_up)
+        done = zout >= zdep
+    if not done:
+        m, _ = candidates(wz, n, True, 0.0, imin, cand)
+        strip_kc(K, C, slope, nd, a, 0, n, k0, k1, ws, wk, wc, wsum, wsl, wkc)
+        weights(wz, wkc, cand, m, cz, cw)
+        zdep = depth(cz, cw, m, Q, wz[imin] + Q / wkc[imin])
     cs, sn = st[S_CS], st[S_SN]
     delta, fn, ha = st[S_DELTA], st[S_FN], st[S_HA]
-    for i in range(n):
-        d = zdep - wz[i]
-        if d > 0.0:
-            cg = 1.0 / math.sqrt(1.0 + wsl[i] * wsl[i])
-            cs[i] = cg
-            sn[i] = wsl[i] * cg
-            wzr[i] = (1.0 - ws) * zr[k0, a + i] + ws * zr[k1, a + i]
-            d *= cg
-            delta[i] = d
-            fn[i] = wk[i] * d
-            ha[i] = wc[i] * math.sqrt(d)
-        else:
-            delta[i] = 0.0
-            fn[i] = 0.0
-            ha[i] = 0.0
-    # -- local creepages: the undeformed wheel surface point above each strip ----------------------
+    # the strips that carry load lie within the candidates' span
+    strip_loads_runs(zr, a, k0, k1, ws, zdep, cand, m, wz, wk, wc, wsl, cs, sn, wzr, delta, fn, ha)
+    lo_c, hi_c = cand[0], cand[m - 1] + 1
     xi_a, eta_a, phi_a = st[S_XI], st[S_ETA], st[S_PHI]
+    ssx, ssy, ssxy, shape = st[S_SX], st[S_SY], st[S_SXY], st[S_SHAPE]
+    march = iw[I_MARCH]
     trig = pose_trig(pose)
     R0 = prm[P_R0]
-    for i in range(n):
-        if fn[i] > 0.0:
-            xi_a[i], eta_a[i], phi_a[i], _ = point_slip(pose, trig, R0, 0.0, u0 + (a + i) * du - yc,
-                                                        wzr[i] + wz[i] - zd - z_w, cs[i], sn[i])
     # -- patches: connected runs of strips in contact ------------------------------------------------
     mu, G, nx, method, kal = prm[P_MU], prm[P_G], int(prm[P_NX]), int(prm[P_METHOD]), tabs[13]
-    bound_shape(nx, False, st[S_SHAPE])
+    bound_shape(nx, False, shape)
     np_ = 0
-    i = 0
+    i = lo_c
     Ytot = 0.0
     Qtot = 0.0
-    while i < n:
+    while i < hi_c:
         if fn[i] <= 0.0:
             i += 1
             continue
         if np_ >= out.shape[0]:
             return ERR_PATCHES
         i0 = i
-        while i < n and fn[i] > 0.0:
+        while i < hi_c and fn[i] > 0.0:
             i += 1
         i1 = i
+        # local creepages: the undeformed wheel surface point above each strip
+        for q in range(i0, i1):
+            xi_a[q], eta_a[q], phi_a[q], _ = point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc,
+                                                        wzr[q] + wz[q] - zd - z_w, cs[q], sn[q])
         Fs = 0.0
         Fc = 0.0
         F = 0.0
@@ -483,7 +341,8 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         Tz = 0.0
         Mz = 0.0
         if mu > 0.0 and ap > 0.0 and bp > 0.0 and nx > 0:
-            Fx, Tu, Tz, Mz = _strip_creep(st, i0, i1, a, up, cgp, nx, method, mu, G, ap, bp, kal, prm)
+            Fx, Tu, Tz, Mz = strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, prm[P_SPIN_LIMIT], mu, G, ap, bp,
+                                         kal, cs, sn, fn, ha, xi_a, eta_a, phi_a, ssx, ssy, ssxy, shape, fb, march)
         # the patch's (n, t) components of its eq. (3) totals
         Np = Nn + (-Tu * sgp + Tz * cgp)
         Tp = Tu * cgp + Tz * sgp
