@@ -26,9 +26,10 @@ import numpy as np
 
 from ..kernel import LATERAL, ROLL, S, VERTICAL, YAW
 from ..uniform_table import bracket
-from .rail_track import rail_section
+from .rail_track import BLK, rail_section
 
-__all__ = ["detect", "wheel_arrays", "yaw_point", "separation", "intervals", "curve_interp", "curve_on_grid",
+__all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "yaw_point", "separation", "separation_window",
+           "intervals", "curve_interp", "curve_on_grid",
            "grid_lerp", "normal_overlap",
            "parabolic_min", "parabolic_max", "root_near",
            "C_U", "C_Z", "C_DX", "C_UW", "C_R", "CURVE_ROWS",
@@ -45,6 +46,25 @@ def wheel_arrays(geo) -> tuple:
     (its uniform wheel samples, as :func:`separation` reads them)."""
     return (np.ascontiguousarray(geo._uw), np.ascontiguousarray(geo._zw), np.ascontiguousarray(geo._Rw),
             float(geo._zmax), float(geo._Rmax))
+
+
+#: Length of a chunk of wheel samples of :func:`wheel_chunks` [m] (the resolution of the window's bounds).
+CHUNK_LENGTH = 1.5e-3
+
+
+def wheel_chunks(wheel: tuple, length: float = CHUNK_LENGTH) -> tuple:
+    """Bounds of the wheel samples of :func:`wheel_arrays` by chunks, for :func:`separation_window`:
+    ``(ch, zw_min, zw_max, R_max)``; chunk c holds the samples ``c ch .. (c + 1) ch`` (both ends, so every
+    pair of neighbouring samples lies in one chunk)."""
+    uw, zw, Rw = wheel[0], wheel[1], wheel[2]
+    hw = float(uw[1] - uw[0])
+    ch = max(int(round(length / hw)), 4)
+    nc = (uw.size - 1 + ch - 1) // ch
+    zmin, zmax, rmax = np.zeros(nc), np.zeros(nc), np.zeros(nc)
+    for c in range(nc):
+        sl = slice(c * ch, min((c + 1) * ch, uw.size - 1) + 1)
+        zmin[c], zmax[c], rmax[c] = zw[sl].min(), zw[sl].max(), Rw[sl].max()
+    return (ch, zmin, zmax, rmax)
 
 
 @numba.njit(cache=True)
@@ -148,9 +168,51 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
     m = i1 - i0
     if m < 2:
         return 0, 0, 0
+    _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve)
+    uc = curve[C_U]
+    zc = curve[C_Z]
+    if roll != 0.0 or yaw != 0.0:
+        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
+            if uc[q] < uc[q - 1]:
+                uc[q] = uc[q - 1]
+    lo = max(int(math.ceil((uc[0] - u0) / h - 1e-9)), 0)
+    hi = min(int(math.floor((uc[m - 1] - u0) / h + 1e-9)) + 1, n)
+    # the curve on the grid (merge walk, numpy.interp semantics)
+    q = 0
+    for i in range(lo, hi):
+        x = u[i]
+        while q < m - 2 and uc[q + 1] <= x:
+            q += 1
+        dd = uc[q + 1] - uc[q]
+        w = (x - uc[q]) / dd if dd > 0.0 else 0.0
+        if w > 1.0:
+            w = 1.0
+        g[i] = zc[q] + w * (zc[q + 1] - zc[q]) - zr[i]
+    return lo, max(hi, lo), m
+
+
+@numba.njit(cache=True)
+def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
+    """An upper bound of a quantity over the grid points i0..i1 (clipped to 0..n-1) from its block maxima
+    (the maximum over the blocks they touch); -inf when no grid point is in range."""
+    i0 = max(i0, 0)
+    i1 = min(i1, n - 1)
+    if i1 < i0:
+        return -math.inf
+    b1 = i1 // BLK
+    m = blk[i0 // BLK]
+    for b in range(i0 // BLK + 1, b1 + 1):
+        if blk[b] > m:
+            m = blk[b]
+    return m
+
+
+@numba.njit(cache=True)
+def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve):  # pragma: no cover
+    """The curve samples of the wheel samples i0 .. i0 + m - 1 into ``curve[:, :m]`` (module docstring; the
+    rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), before the folding guard."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(yaw), math.sin(yaw)
-    inv_h = 1.0 / h
     for q in range(m):
         i = i0 + q
         if roll == 0.0:
@@ -166,19 +228,152 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
             curve[C_Z, q] = z
             curve[C_DX, q] = 0.0
         else:
-            uq, zq, dq = yaw_point(d, z, Rw[i], lateral, cp, sp, u0, inv_h, slope)
+            uq, zq, dq = yaw_point(d, z, Rw[i], lateral, cp, sp, u0g, inv_h, slope)
             curve[C_U, q] = uq
             curve[C_Z, q] = zq
             curve[C_DX, q] = dq
+
+
+@numba.njit(cache=True)
+def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope, zblk, sblk, zfine, sfine, g, curve,
+                      work):  # pragma: no cover - compiled
+    """:func:`separation` on the wheel samples that can reach the rail only: every grid point where the
+    separation is negative gets exactly the value :func:`separation` gives it, others may be left out.
+
+    A chunk of wheel samples (:func:`wheel_chunks`) is skipped when the lowest its samples can be (their
+    rolled height: the yaw construction only lifts a sample, ``z + R (1 - cos theta)``) lies above the highest
+    rail grid point their curve points can cover (their rolled lateral range widened by the yaw shift
+    ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``;
+    heights and slopes bounded by the section's block maxima ``zblk``, ``sblk``). The curve is computed for the
+    samples from the first to the last chunk kept, and from far enough before them that the folding guard
+    (a running maximum from the first sample) is the same (``bound``: per chunk, the running bound of the
+    curve's lateral position). ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under
+    them (elsewhere ``g`` is not written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
+    """
+    uw, zw, Rw, zmax, Rmax = wheel
+    ch, czmin, czmax, crmax = chunks
+    bound, chunk_dy = work[0], work[1]
+    n = u.size
+    u0g = u[0]
+    h = u[1] - u[0]
+    hw = uw[1] - uw[0]
+    marg = abs(math.sin(roll)) * zmax + abs(math.sin(yaw)) * Rmax * 0.5 + 2 * h
+    c = math.cos(roll) * math.cos(yaw)
+    aa = (u[0] - lateral - marg) / c
+    bb = (u[n - 1] - lateral + marg) / c
+    i0 = max(int((aa - uw[0]) / hw) - 1, 0)
+    i1 = min(int((bb - uw[0]) / hw) + 3, uw.size)
+    if i1 - i0 < 2:
+        return 0, 0, 0
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(yaw), math.sin(yaw)
+    asp = abs(sp)
+    inv_h = 1.0 / h
+    nb = zblk.size
+    c0 = i0 // ch
+    c1 = (i1 - 2) // ch          # chunks holding the pairs (q, q + 1), i0 <= q < i1 - 1
+    ca = -1
+    cb = -1
+    run = -math.inf
+    for cc in range(c0, c1 + 1):
+        ua = uw[cc * ch]
+        ub = uw[min((cc + 1) * ch, uw.size - 1)]
+        zl, zh = czmin[cc], czmax[cc]
+        if roll == 0.0:
+            dmin, dmax, zlow = ua, ub, zl + vertical
+        else:
+            dmin = cr * ua - max(sr * zl, sr * zh)
+            dmax = cr * ub - min(sr * zl, sr * zh)
+            zlow = vertical + min(sr * ua, sr * ub) + cr * zl
+        umin = lateral + cp * dmin
+        umax = lateral + cp * dmax
+        if yaw == 0.0:
+            dy = 0.0
+        else:
+            reach = crmax[cc] * asp
+            ja = int(math.floor((umin - reach - u0g) * inv_h)) - 1
+            jb = int(math.ceil((umax + reach - u0g) * inv_h)) + 1
+            smax = _block_max(sblk, n, ja, jb) if nb > 0 else math.inf
+            if smax < 0.0:         # no grid point within reach (-inf): the slope bound is of no use
+                smax = math.inf
+            dy = reach * min(1.0, smax * asp) * (1.0 + 1e-9) + 1e-12
+        ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
+        jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
+        bound[cc - c0] = max(run, umax + dy)
+        chunk_dy[cc - c0] = dy
+        run = bound[cc - c0]
+        if zlow - _block_max(zblk, n, ja, jb) < 1e-12:
+            if ca < 0:
+                ca = cc
+            cb = cc
+    if ca < 0:
+        return 0, 0, 0
+    # second level: the pairs (q, q + 1) of the kept chunks one by one, against the heights of the grid points
+    # around them: the six of zfine[j] (rail_track.fine_max) when the pair's reach lies within them, else the
+    # block maxima over its reach (its chunk's yaw shift)
+    qa = -1
+    qb = -1
+    for q in range(max(ca * ch, i0), min((cb + 1) * ch, i1 - 1)):
+        if roll == 0.0:
+            da, db = uw[q], uw[q + 1]
+            za, zb = zw[q] + vertical, zw[q + 1] + vertical
+        else:
+            da, db = cr * uw[q] - sr * zw[q], cr * uw[q + 1] - sr * zw[q + 1]
+            za, zb = vertical + sr * uw[q] + cr * zw[q], vertical + sr * uw[q + 1] + cr * zw[q + 1]
+        ua = lateral + cp * min(da, db)
+        ub = lateral + cp * max(da, db)
+        cq = q // ch - c0
+        dy = chunk_dy[cq]
+        jq = int(math.floor((ua - u0g) * inv_h))
+        fine = 0 <= jq and jq + 3 <= n - 1
+        if fine and yaw != 0.0:
+            d1 = max(Rw[q], Rw[q + 1]) * asp * min(1.0, sfine[jq] * asp) * (1.0 + 1e-9) + 1e-12
+            if ub + d1 <= u0g + (jq + 3) * h and ua - d1 >= u0g + (jq - 1) * h:
+                dy = d1            # the yaw iteration stays within the six points whose slopes bound it
+        ja = int(math.floor((ua - dy - u0g) * inv_h))
+        jb = int(math.ceil((ub + dy - u0g) * inv_h))
+        if jb < 0 or ja > n - 1:
+            continue               # no grid point under the pair
+        if fine and jq - 2 <= ja and jb <= jq + 3:
+            zmx = zfine[jq]
+        else:
+            zmx = _block_max(zblk, n, ja - 1, jb + 1)
+        if min(za, zb) - zmx < 1e-12:
+            if qa < 0:
+                qa = q
+            qb = q + 1
+    if qa < 0:
+        return 0, 0, 0
+    ca = qa // ch
+    qs = qa
+    if roll != 0.0 or yaw != 0.0:
+        # start early enough that no sample before qs can lie beyond sample qa (its lateral lower bound)
+        if roll == 0.0:
+            dq = uw[qa]
+        else:
+            dq = cr * uw[qa] - sr * zw[qa]
+        lo_qa = lateral + cp * dq - Rw[qa] * asp * (1.0 + 1e-9) - 1e-12
+        cs = ca
+        while cs > c0 and bound[cs - 1 - c0] > lo_qa:
+            cs -= 1
+        qs = max(cs * ch, i0)
+    m = qb + 1 - qs
+    _curve_range(uw, zw, Rw, qs, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve)
     uc = curve[C_U]
     zc = curve[C_Z]
     if roll != 0.0 or yaw != 0.0:
         for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
             if uc[q] < uc[q - 1]:
                 uc[q] = uc[q - 1]
-    lo = max(int(math.ceil((uc[0] - u0) / h - 1e-9)), 0)
-    hi = min(int(math.floor((uc[m - 1] - u0) / h + 1e-9)) + 1, n)
-    # the curve on the grid (merge walk, numpy.interp semantics)
+    k = qa - qs
+    if k > 0:          # keep the samples from qa (the earlier ones only set the guard)
+        m -= k
+        for r in range(CURVE_ROWS):
+            row = curve[r]
+            for q in range(m):
+                row[q] = row[q + k]
+    lo = max(int(math.ceil((uc[0] - u0g) / h - 1e-9)), 0)
+    hi = min(int(math.floor((uc[m - 1] - u0g) / h + 1e-9)) + 1, n)
     q = 0
     for i in range(lo, hi):
         x = u[i]
@@ -347,6 +542,19 @@ def root_near(u, F, d, k, n):  # pragma: no cover - compiled
     j = best
     w = F[j] / (F[j] - F[j + 1])
     return True, u[j] + w * (u[j + 1] - u[j]), d[j] + w * (d[j + 1] - d[j])
+
+
+@numba.njit(cache=True)
+def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: no cover - compiled
+    """:func:`detect` through :func:`separation_window`: the same interference intervals (every grid point
+    with g < 0 is computed as :func:`detect` computes it), ``g`` written on ``lo:hi`` only and the curve
+    buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only."""
+    sec = rail_section(track, pose[S])
+    u, zr, slope = sec[0], sec[1], sec[2]
+    lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
+                                  sec[7], sec[8], sec[9], sec[10], g, curve, work)
+    nr = intervals(g, lo, hi, u, zr, slope, curve, m, pose[YAW], regs) if m > 0 else 0
+    return sec, lo, hi, m, nr
 
 
 @numba.njit(cache=True)

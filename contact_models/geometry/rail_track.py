@@ -30,7 +30,7 @@ import numpy as np
 from ..uniform_table import bracket
 
 __all__ = ["pack_rail", "rail_section", "rail_height_at", "spline_point", "natural_spline", "spline_on_grid", "profile_section",
-           "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
+           "block_max", "fine_max", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
 
 RT_CONSTANT, RT_POINTS, RT_GRID = 0, 1, 2
 # ints: kind, number of segments, cubic (1) or linear (0) in s, grid points of the constant section
@@ -39,6 +39,10 @@ _I_KIND, _I_NSEG, _I_CUBIC = range(3)
 _F_SLO, _F_SHI, _F_DU = range(3)
 # work state: s of the held section (NaN: none), its grid size, its point count
 _W_S, _W_NG, _W_NP = range(3)
+#: Grid points per block of a section's block maxima (``sec[7]``: height, ``sec[8]``: |slope|); with the
+#: six-point maxima of :func:`fine_max` (``sec[9]``, ``sec[10]``) the bounds
+#: :func:`~contact_models.geometry.detection.separation_window` uses to skip wheel samples far from the rail.
+BLK = 8
 
 
 # -- compiled splines ------------------------------------------------------------------------------------
@@ -128,6 +132,39 @@ def _linear(pu, pz, n, t):  # pragma: no cover - compiled
     return pz[lo] + (pz[lo + 1] - pz[lo]) / (pu[lo + 1] - pu[lo]) * (t - pu[lo])
 
 
+@numba.njit(cache=True)
+def block_max(z, slope, n, zb, sb):  # pragma: no cover - compiled
+    """Block maxima of the grid heights ``z[:n]`` into ``zb`` and of ``|slope[:n]|`` into ``sb`` (blocks of
+    :data:`BLK` grid points, the last one partial)."""
+    nb = (n + BLK - 1) // BLK
+    for b in range(nb):
+        i0 = b * BLK
+        i1 = min(i0 + BLK, n)
+        zm = z[i0]
+        sm = abs(slope[i0])
+        for i in range(i0 + 1, i1):
+            zm = max(zm, z[i])
+            sm = max(sm, abs(slope[i]))
+        zb[b] = zm
+        sb[b] = sm
+
+
+@numba.njit(cache=True)
+def fine_max(z, slope, n, zf, sf):  # pragma: no cover - compiled
+    """Maxima over the six grid points ``i - 2 .. i + 3`` (clipped to the grid) of the heights ``z[:n]`` into
+    ``zf[i]`` and of ``|slope[:n]|`` into ``sf[i]``."""
+    for i in range(n):
+        j0 = max(i - 2, 0)
+        j1 = min(i + 4, n)
+        zm = z[j0]
+        sm = abs(slope[j0])
+        for j in range(j0 + 1, j1):
+            zm = max(zm, z[j])
+            sm = max(sm, abs(slope[j]))
+        zf[i] = zm
+        sf[i] = sm
+
+
 # -- compiled section at s -----------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _points_at(track, s, pu, pz):  # pragma: no cover - compiled
@@ -170,21 +207,25 @@ def _grid_blend(track, s, z_out, s_out):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def rail_section(track, s):  # pragma: no cover - compiled
-    """The rail section at track coordinate s: ``(u, z, slope, pu, pz, pM, n_points)``.
+    """The rail section at track coordinate s: ``(u, z, slope, pu, pz, pM, n_points, z_blocks, slope_blocks,
+    z_fine, slope_fine)``.
 
     ``u`` is the uniform lateral grid of the section, ``z`` and ``slope`` its height and dz/du there;
     ``pu, pz, pM`` the section's points and natural-spline second derivatives (for
-    :func:`spline_point`). Arrays are views into the packed rail: valid until the next call.
+    :func:`spline_point`); ``z_blocks``, ``slope_blocks`` the :func:`block_max` and ``z_fine``, ``slope_fine``
+    the :func:`fine_max` of z and |slope|. Arrays are views into the packed rail: valid until the next call.
     """
     ints, flt, base, work = track[0], track[1], track[2], track[10]
     kind = ints[_I_KIND]
     if kind == RT_CONSTANT or (kind == RT_POINTS and not (flt[_F_SLO] <= s <= flt[_F_SHI])):
         return base
-    state, grid, pts, tmp = work[0], work[1], work[2], work[3]
+    state, grid, pts, tmp, blk, fin = work[0], work[1], work[2], work[3], work[5], work[6]
     if state[_W_S] == s:
         ng = int(state[_W_NG])
         npt = int(state[_W_NP])
-        return grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt
+        nb = (ng + BLK - 1) // BLK
+        return (grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt, blk[0, :nb],
+                blk[1, :nb], fin[0, :ng], fin[1, :ng])
     if kind == RT_POINTS:
         npt = _points_at(track, s, pts[0], pts[1])
         natural_spline(pts[0], pts[1], npt, pts[2], tmp[0], tmp[1])
@@ -207,10 +248,14 @@ def rail_section(track, s):  # pragma: no cover - compiled
             pts[1, q] = grid[1, q]
         npt = ng
         natural_spline(pts[0], pts[1], npt, pts[2], tmp[0], tmp[1])
+    block_max(grid[1], grid[2], ng, blk[0], blk[1])
+    fine_max(grid[1], grid[2], ng, fin[0], fin[1])
     state[_W_S] = s
     state[_W_NG] = ng
     state[_W_NP] = npt
-    return grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt
+    nb = (ng + BLK - 1) // BLK
+    return (grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt, blk[0, :nb],
+            blk[1, :nb], fin[0, :ng], fin[1, :ng])
 
 
 @numba.njit(cache=True)
@@ -248,13 +293,18 @@ def _grid_of(profile, du: float):
 
 
 def profile_section(profile, du: float) -> tuple:
-    """A Profile as a section tuple of :func:`rail_section` (its grid at step du, its points and natural spline)."""
+    """A Profile as a section tuple of :func:`rail_section` (its grid at step du, its points and natural spline,
+    the block maxima of its grid)."""
     u, z, sl = _grid_of(profile, du)
     pu = np.ascontiguousarray(profile.u, dtype=float)
     pz = np.ascontiguousarray(profile.z, dtype=float)
     pM = np.zeros(pu.size)
     natural_spline(pu, pz, pu.size, pM, np.zeros(pu.size), np.zeros(pu.size))
-    return (u, z, sl, pu, pz, pM, int(pu.size))
+    nb = (u.size + BLK - 1) // BLK
+    zb, sb, zf, sf = np.zeros(nb), np.zeros(nb), np.zeros(u.size), np.zeros(u.size)
+    block_max(z, sl, u.size, zb, sb)
+    fine_max(z, sl, u.size, zf, sf)
+    return (u, z, sl, pu, pz, pM, int(pu.size), zb, sb, zf, sf)
 
 
 def pack_rail(rail, du: float, base_s: float | None = None) -> tuple:
@@ -327,5 +377,5 @@ def _assemble(kind, s_lo, s_hi, du, base, segs, cubic, grid, max_grid, max_pts) 
     mp_all = max(max_pts, mp, 4)
     mg = max(max_grid, 4)
     work = (np.array([math.nan, 0.0, 0.0]), np.zeros((3, mg)), np.zeros((3, mp_all)), np.zeros((2, mp_all)),
-            np.zeros((3, mp_all)))
+            np.zeros((3, mp_all)), np.zeros((2, (mg + BLK - 1) // BLK)), np.zeros((2, mg)))
     return (ints, flt, base, knots, nk, npt, coef, gs, gz, gsl, work, gu)

@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from contact_models.geometry.detection import (C_U, CURVE_ROWS, N_REGION, R_ANGLE, R_PEN, R_START, R_STOP, R_U,
-                                               R_UW, intervals, normal_overlap, separation, wheel_arrays)
+                                               R_UW, intervals, normal_overlap, separation, separation_window,
+                                               wheel_arrays, wheel_chunks)
 from contact_models.geometry.interference import InterferenceGeometry
 from contact_models.geometry.profiles import ConstantRail, RailSurface
-from contact_models.geometry.rail_track import pack_rail, rail_height_at, rail_section, spline_point
+from contact_models.geometry.rail_track import (BLK, block_max, fine_max, pack_rail, rail_height_at, rail_section,
+                                                spline_point)
 from contact_models.kernel import PATCH_COLUMNS
 from contact_models.testing import circular_rail
 from contact_models.types import ContactPatch
@@ -122,6 +124,95 @@ def test_detection_equals_interference_geometry(run1):
             np.testing.assert_allclose(d[:b - a], d0, rtol=0, atol=1e-12)
             np.testing.assert_allclose(F[:b - a], F0, rtol=0, atol=1e-8)
     assert curve[C_U, 0] != 0.0
+
+
+def _bounds(z, slope):
+    """The block (BLK points) and six-point maxima of z and |slope| that separation_window reads."""
+    n = z.size
+    nb = (n + BLK - 1) // BLK
+    zb, sb, zf, sf = np.zeros(nb), np.zeros(nb), np.zeros(n), np.zeros(n)
+    block_max(z, slope, n, zb, sb)
+    fine_max(z, slope, n, zf, sf)
+    return zb, sb, zf, sf
+
+
+def _poses(rng, k):
+    """Random wheel poses over the whole contact range: lateral +-10 mm, from 60 um clear to 0.3 mm deep,
+    every fourth with a large roll (up to the 1:20 cant) and yaw (curving), every seventh without roll or yaw;
+    then as many far beyond the physical range (roll up to 1 rad, yaw 0.1 rad, lateral +-20 mm), where the
+    flange overhangs the tread and the curve folds over the contact (the folding guard's start is tested)."""
+    for i in range(k):
+        big = i % 4 == 0
+        roll = rng.uniform(-0.05, 0.05) if big else rng.uniform(-4e-3, 4e-3)
+        yaw = rng.uniform(-0.02, 0.02) if big else rng.uniform(-4e-3, 4e-3)
+        if i % 7 == 0:
+            roll, yaw = 0.0, 0.0
+        yield rng.uniform(-0.010, 0.010), rng.uniform(-3e-4, 6e-5), roll, yaw
+    for i in range(k):
+        yield rng.uniform(-0.02, 0.02), rng.uniform(-5e-4, 6e-5), rng.uniform(-1.0, 1.0), rng.uniform(-0.1, 0.1)
+
+
+@pytest.mark.parametrize("run", ["run1", "run2", "run3"])
+def test_windowed_separation_is_the_separation_wherever_negative(run):
+    """separation_window computes only the wheel samples that can reach the rail; wherever the full
+    separation is negative it must give the same g bit for bit (the window changes which samples are
+    computed, not how), and so the same intervals records (exact, curve interpolation included). Checked
+    against the compiled separation and the uncompiled oracles: InterferenceGeometry's NumPy separation
+    (1e-12 m, as test_detection_equals_interference_geometry) and separation_window's own Python source
+    (bit for bit). Both rails of Runs 1-3, on Run 3 sections before, inside and after the crossing, random
+    poses with roll and yaw; the packed rail's block maxima are those of its section."""
+    from scenarios.geometry import rail_surface, wheel_profile
+    from scenarios.loader import load_scenario
+
+    scn = load_scenario(run)
+    wheel = wheel_profile(scn)
+    rng = np.random.default_rng({"run1": 11, "run2": 12, "run3": 13}[run])
+    s_values = (0.0, 0.3, 0.62, 0.95123, 1.6) if run == "run3" else (0.0,)
+    regs, regs_w = np.zeros((8, N_REGION)), np.zeros((8, N_REGION))
+    n_neg = 0
+    for side in ("right", "left"):
+        rail = rail_surface(scn, side)
+        track = pack_rail(rail, 1e-4)
+        for s in s_values:
+            sec = rail_section(track, s)
+            for got, want in zip(sec[7:11], _bounds(sec[1], sec[2])):
+                np.testing.assert_array_equal(got, want)
+            geo = InterferenceGeometry(wheel, rail.section(s), du=1e-4)
+            w = wheel_arrays(geo)
+            chunks = wheel_chunks(w)
+            u, zr, sl = geo.u, geo.z_rail, geo.slope_rail
+            zb, sb, zf, sf = _bounds(zr, sl)
+            n = u.size
+            g, gw = np.zeros(n), np.zeros(n)
+            curve, curve_w = np.zeros((CURVE_ROWS, w[0].size)), np.zeros((CURVE_ROWS, w[0].size))
+            work = np.zeros((2, chunks[1].size + 1))
+            for k, (lat, vert, roll, yaw) in enumerate(_poses(rng, 60)):
+                lo, hi, m = separation(w, lat, vert, roll, yaw, u, zr, sl, g, curve)
+                gw[:] = np.nan   # separation_window writes g[lo:hi] only
+                low, hiw, mw = separation_window(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, zf, sf, gw,
+                                                 curve_w, work)
+                neg = np.flatnonzero(g < 0.0)
+                n_neg += neg.size
+                if neg.size:
+                    assert mw > 0 and low <= neg[0] and neg[-1] < hiw
+                    np.testing.assert_array_equal(gw[neg], g[neg])
+                    np.testing.assert_array_equal(gw[low:hiw] < 0.0, g[low:hiw] < 0.0)
+                    np.testing.assert_allclose(gw[neg], geo.separation(lat, vert, roll, yaw).g[neg], rtol=0,
+                                               atol=1e-12)
+                    nr = intervals(g, lo, hi, u, zr, sl, curve, m, yaw, regs)
+                    assert intervals(gw, low, hiw, u, zr, sl, curve_w, mw, yaw, regs_w) == nr
+                    np.testing.assert_array_equal(regs_w[:nr], regs[:nr])
+                elif mw > 0:
+                    assert not np.any(gw[low:hiw] < 0.0)
+                if k % 5 == 0:   # the Python source of the window (its compiled helpers) gives the same
+                    g2 = np.full(n, np.nan)
+                    c2 = np.zeros_like(curve_w)
+                    got = separation_window.py_func(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, zf, sf, g2,
+                                                    c2, np.zeros_like(work))
+                    assert got == (low, hiw, mw)
+                    np.testing.assert_array_equal(g2[low:hiw], gw[low:hiw])
+                    np.testing.assert_array_equal(c2[:, :mw], curve_w[:, :mw])
+    assert n_neg > 1000   # the poses do reach the rail
 
 
 def test_kp_per_maximum_equals_the_reference():

@@ -3,10 +3,12 @@ saturated by Shen-Hedrick-Elkins (method: :mod:`.model`). Composed from
 :mod:`contact_models.geometry.detection`, :mod:`~contact_models.geometry.rail_track`, the Hertz table of
 :mod:`contact_models.normal.hertz` and the Kalker table of :mod:`contact_models.tangential.kalker`.
 
-``data`` (built by :func:`pack`): ``(prm, wheel, track, hertz, kal, wheel_tab, rail_k, work)``: ``prm``
+``data`` (built by :func:`pack`): ``(prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks)``: ``prm``
 indexed by ``P_*``, ``hertz`` = :func:`~contact_models.normal.hertz.hertz_table`, ``kal``, ``wheel_tab``
 (rows R(u_w), k_w(u_w)) and ``rail_k`` (rail curvature on the constant rail's grid) packed
-:class:`~contact_models.uniform_table.UniformTable` s, ``work = (g, curve, regs)``.
+:class:`~contact_models.uniform_table.UniformTable` s, ``work = (g, curve, regs, bound)``, ``chunks`` the
+wheel's :func:`~contact_models.geometry.detection.wheel_chunks` (the detection works on the wheel samples
+that can reach the rail only: :func:`~contact_models.geometry.detection.detect_window`).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import math
 import numba
 import numpy as np
 
-from ...geometry.detection import CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_U, R_UW, R_Z, detect
+from ...geometry.detection import CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_U, R_UW, R_Z, detect_window, wheel_chunks
 from ...geometry.rail_track import spline_point
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL_RATE, SPEED, SPIN, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, YAW, YAW_RATE, Z_RAIL)
@@ -43,8 +45,10 @@ def pack(model, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, n_grid: int)
     prm[P_BFLOOR], prm[P_DAMP], prm[P_CREEP] = model.b_floor, model.damping, float(bool(model.creep))
     prm[P_ESTAR], prm[P_G], prm[P_MU] = mat.E_star, mat.G, mat.mu
     prm[P_VARIABLE] = float(not model.rail.is_constant)
-    work = (np.zeros(n_grid), np.zeros((CURVE_ROWS, wheel_arrays[0].size)), np.zeros((MAX_PATCHES, N_REGION)))
-    return (prm, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, work)
+    chunks = wheel_chunks(wheel_arrays)
+    work = (np.zeros(n_grid), np.zeros((CURVE_ROWS, wheel_arrays[0].size)), np.zeros((MAX_PATCHES, N_REGION)),
+            np.zeros((2, chunks[1].size + 1)))
+    return (prm, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, work, chunks)
 
 
 @numba.njit(cache=True)
@@ -137,9 +141,9 @@ def _patch(reg, pose, sec, prm, hertz, kal, wheel_tab, rail_k, o):  # pragma: no
 @numba.njit(cache=True)
 def hertz_simple_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): hertz-simple for one wheel (contract of :mod:`contact_models.kernel`)."""
-    prm, wheel, track, hertz, kal, wheel_tab, rail_k, work = data
-    g, curve, regs = work
-    sec, _, _, _, nr = detect(pose, wheel, track, g, curve, regs)
+    prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks = data
+    g, curve, regs, bound = work
+    sec, _, _, _, nr = detect_window(pose, wheel, chunks, track, g, curve, regs, bound)
     if nr < 0:
         return ERR_REGIONS
     k = 0

@@ -5,10 +5,12 @@ FASTSIM on the cells, for one wheel (see :mod:`contact_models.kernel` for the co
 :mod:`~contact_models.geometry.kinematics`, :func:`contact_models.normal.kik_piotrowski.influence_at`,
 :func:`contact_models.tangential.fastsim.fastsim_strip`.
 
-``data`` layout (built by :func:`pack`): ``(prm, wheel, track, kptab, kal, work)`` with ``prm`` indexed
+``data`` layout (built by :func:`pack`): ``(prm, wheel, track, kptab, kal, work, chunks)`` with ``prm`` indexed
 by the ``P_*`` constants, ``wheel`` of :func:`~contact_models.geometry.detection.wheel_arrays`, ``track``
 of :func:`~contact_models.geometry.rail_track.pack_rail`, ``kptab`` the KP line-kernel table, ``kal`` the
-packed Kalker table and ``work = (g, curve, regs, strips, outline, outline_n)`` (strip rows ``W_*``).
+packed Kalker table, ``work = (g, curve, regs, strips, outline, outline_n, bound)`` (strip rows ``W_*``) and
+``chunks`` the wheel's :func:`~contact_models.geometry.detection.wheel_chunks` (the detection works on the
+wheel samples that can reach the rail only: :func:`~contact_models.geometry.detection.detect_window`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ import numba
 import numpy as np
 
 from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_RADIUS,
-                                   R_START, R_STOP, R_U, R_UW, R_Z, curve_interp, curve_on_grid, detect)
+                                   R_START, R_STOP, R_U, R_UW, R_Z, curve_interp, curve_on_grid, detect_window,
+                                   wheel_chunks)
 from ...geometry.kinematics import point_slip, pose_trig
 from ...geometry.rail_track import rail_height_at
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
@@ -59,11 +62,12 @@ def pack(model, wheel_arrays: tuple, track: tuple, kptab: tuple, kal: tuple, n_g
     prm[P_SLO], prm[P_SHI] = rail.s_range
     prm[P_OUTLINE] = float(bool(outline))
     m = wheel_arrays[0].size
+    chunks = wheel_chunks(wheel_arrays)
     work = (np.zeros(n_grid), np.zeros((CURVE_ROWS, m)), np.zeros((MAX_REGIONS, N_REGION)),
             np.zeros((N_WORK, max(n_grid, int(model.cells_x) + 1))),
             np.zeros((MAX_PATCHES, 2 * n_grid + 1 if outline else 1, 2)),
-            np.zeros(MAX_PATCHES, dtype=np.int64))
-    return (prm, wheel_arrays, track, kptab, kal, work)
+            np.zeros(MAX_PATCHES, dtype=np.int64), np.zeros((2, chunks[1].size + 1)))
+    return (prm, wheel_arrays, track, kptab, kal, work, chunks)
 
 
 @numba.njit(cache=True)
@@ -310,9 +314,9 @@ def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_r
 @numba.njit(cache=True)
 def kp_fastsim_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): kp-fastsim for one wheel (contract of :mod:`contact_models.kernel`)."""
-    prm, wheel, track, kptab, kal, work = data
-    g, curve, regs, strips, ol, ol_n = work
-    sec, _, _, m, nr = detect(pose, wheel, track, g, curve, regs)
+    prm, wheel, track, kptab, kal, work, chunks = data
+    g, curve, regs, strips, ol, ol_n, bound = work
+    sec, _, _, m, nr = detect_window(pose, wheel, chunks, track, g, curve, regs, bound)
     if nr < 0:
         return ERR_REGIONS
     u, zr, slope = sec[0], sec[1], sec[2]
