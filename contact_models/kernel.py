@@ -174,7 +174,9 @@ def call_repeatedly(kernel: CompiledKernel, row: np.ndarray, out: np.ndarray, n:
 def _make_repeat():
     import numba
 
-    @numba.njit(cache=True)
+    # not cached: a cached function taking another dispatcher as an argument keeps stale specialisations when
+    # that function's argument types change (numba/numba#9348: KeyError / ReferenceError on the next run)
+    @numba.njit(cache=False)
     def repeat(fn, row, data, out, n):  # pragma: no cover - compiled
         k = 0
         for _ in range(n):
