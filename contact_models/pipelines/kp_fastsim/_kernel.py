@@ -3,12 +3,13 @@ FASTSIM on the cells, for one wheel (see :mod:`contact_models.kernel` for the co
 :mod:`.model` for the method). Composed from the building blocks' compiled primitives:
 :mod:`contact_models.geometry.detection`, :mod:`~contact_models.geometry.rail_track`,
 :mod:`~contact_models.geometry.kinematics`, :func:`contact_models.normal.kik_piotrowski.influence_at`,
-:func:`contact_models.tangential.fastsim.fastsim_strip`.
+:func:`contact_models.tangential.fastsim.fastsim_batch`.
 
 ``data`` layout (built by :func:`pack`): ``(prm, wheel, track, kptab, kal, work, chunks)`` with ``prm`` indexed
 by the ``P_*`` constants, ``wheel`` of :func:`~contact_models.geometry.detection.wheel_arrays`, ``track``
 of :func:`~contact_models.geometry.rail_track.pack_rail`, ``kptab`` the KP line-kernel table, ``kal`` the
-packed Kalker table, ``work = (g, curve, regs, strips, outline, outline_n, bound)`` (strip rows ``W_*``) and
+packed Kalker table, ``work = (g, curve, regs, strips, outline, outline_n, bound, fb)`` (strip rows ``W_*``; ``fb`` FASTSIM's
+batch rows) and
 ``chunks`` the wheel's :func:`~contact_models.geometry.detection.wheel_chunks` (the detection works on the
 wheel samples that can reach the rail only: :func:`~contact_models.geometry.detection.detect_window`).
 """
@@ -28,7 +29,8 @@ from ...geometry.rail_track import rail_height_at
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
                        VERTICAL, XI, Y_RAIL, Y_WHEEL, YAW, Z_RAIL)
 from ...normal.kik_piotrowski import influence_at
-from ...tangential.fastsim import bound_shape, fastsim_strip, tabulated_flexibilities
+from ...tangential.fastsim import (FB_ADH, FB_G0, FB_H, FB_ROWS, FB_SP, FB_SX, FB_SXY, FB_SY, FB_WX, FB_WY, FB_XLE,
+                                   bound_shape, fastsim_batch, tabulated_flexibilities)
 
 __all__ = ["pack", "kp_fastsim_kernel", "fastsim_cells", "creep_strips", "MAX_PATCHES", "MAX_REGIONS", "ERRORS"]
 
@@ -66,7 +68,7 @@ def pack(model, wheel_arrays: tuple, track: tuple, kptab: tuple, kal: tuple, n_g
     work = (np.zeros(n_grid), np.zeros((CURVE_ROWS, m)), np.zeros((MAX_REGIONS, N_REGION)),
             np.zeros((N_WORK, max(n_grid, int(model.cells_x) + 1))),
             np.zeros((MAX_PATCHES, 2 * n_grid + 1 if outline else 1, 2)),
-            np.zeros(MAX_PATCHES, dtype=np.int64), np.zeros((2, chunks[1].size + 1)))
+            np.zeros(MAX_PATCHES, dtype=np.int64), np.zeros((2, chunks[1].size + 1)), np.zeros((FB_ROWS, n_grid)))
     return (prm, wheel_arrays, track, kptab, kal, work, chunks)
 
 
@@ -81,10 +83,13 @@ def creep_strips(pose, R0, u_r, z_w, slope, dx, n, xi, eta, phi):  # pragma: no 
 
 
 @numba.njit(cache=True)
-def fastsim_cells(y, w, L, xm, pmax, xi, eta, phi, n, L1, L2, L3, mu, nx, N, shape):  # pragma: no cover - compiled
+def fastsim_cells(y, w, L, xm, pmax, xi, eta, phi, n, L1, L2, L3, mu, nx, N, shape, fb):  # pragma: no cover
     """FASTSIM on the cells of n strips (see :func:`~.model.cell_fastsim`); (Fx, Fy, Mz, adhesion fraction).
 
-    ``shape``: work array of at least nx values (the bound's shape at the cell centres, filled here)."""
+    ``shape``: work array of at least nx values (the bound's shape at the cell centres, filled here); ``fb``:
+    a ``(FB_ROWS, >= n)`` work array of :func:`~contact_models.tangential.fastsim.fastsim_batch`, which marches
+    the live strips element by element (the same floating-point operations as one
+    :func:`~contact_models.tangential.fastsim.fastsim_strip` per strip; the sums below in strip order)."""
     # the cell-centre pressures sum to slightly more than the exact semi-ellipses (midpoint rule on a concave
     # function): rescale so that the discrete pressure carries exactly N (then |F| <= mu N)
     bound_shape(nx, False, shape)
@@ -96,24 +101,34 @@ def fastsim_cells(y, w, L, xm, pmax, xi, eta, phi, n, L1, L2, L3, mu, nx, N, sha
         if L[j] > 0.0:
             P += pmax[j] * acc * (2.0 * L[j] / nx) * w
     fac = N / P if (N > 0.0 and P > 0.0) else 1.0
-    none_f = shape[:0]
-    none_b = none_f > 0.0
-    Fx = 0.0
-    Fy = 0.0
-    Mz = 0.0
-    n_adh = 0
-    n_tot = 0
+    nm = 0
     for j in range(n):
         h = L[j]
         if h <= 0.0:
             continue
-        spx, spy, sxpy, na = fastsim_strip(xm[j] + h, h, mu * pmax[j] * fac, xi[j] / L1, eta[j] / L2, phi[j] / L3,
-                                           nx, False, none_b, none_f, none_f, none_f, False, shape)
+        fb[FB_XLE, nm] = xm[j] + h
+        fb[FB_H, nm] = h
+        fb[FB_G0, nm] = mu * pmax[j] * fac
+        fb[FB_WX, nm] = xi[j] / L1
+        fb[FB_WY, nm] = eta[j] / L2
+        fb[FB_SP, nm] = phi[j] / L3
+        nm += 1
+    fastsim_batch(fb, nm, nx, shape)
+    Fx = 0.0
+    Fy = 0.0
+    Mz = 0.0
+    n_adh = 0.0
+    k = 0
+    for j in range(n):
+        if L[j] <= 0.0:
+            continue
+        spx = fb[FB_SX, k]
         Fx += spx * w
-        Fy += spy * w
-        Mz += (sxpy - y[j] * spx) * w
-        n_adh += na
-        n_tot += nx
+        Fy += fb[FB_SY, k] * w
+        Mz += (fb[FB_SXY, k] - y[j] * spx) * w
+        n_adh += fb[FB_ADH, k]
+        k += 1
+    n_tot = nm * nx
     return Fx, Fy, Mz, (n_adh / n_tot if n_tot > 0 else 1.0)
 
 
@@ -132,7 +147,7 @@ def _rise(track, prm, pose, u_r, gamma):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_rate, out, k0, work,
-            ol, ol_n):  # pragma: no cover - compiled
+            ol, ol_n, fb):  # pragma: no cover - compiled
     """KP patches of one region, damping-ratio force, FASTSIM on the cells: rows ``out[k0:]``; their number."""
     eps, band, stride = prm[P_EPS], prm[P_BAND], int(prm[P_STRIDE])
     a = int(reg[R_START])
@@ -273,7 +288,7 @@ def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_r
                 y[q] = y[q] - yref
             Fx, Fy, Mz, _ = fastsim_cells(y[s0:s1], w, L[s0:s1], xm_a[s0:s1], pm_a[s0:s1], xi_a[s0:s1],
                                           eta_a[s0:s1], phi_a[s0:s1], s1 - s0, L1, L2, L3, prm[P_MU],
-                                          int(prm[P_NX]), Np, work[W_SHAPE])
+                                          int(prm[P_NX]), Np, work[W_SHAPE], fb)
             for q in range(s0, s1):
                 y[q] = y[q] + yref
         o = out[k0 + npt]
@@ -315,7 +330,7 @@ def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_r
 def kp_fastsim_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): kp-fastsim for one wheel (contract of :mod:`contact_models.kernel`)."""
     prm, wheel, track, kptab, kal, work, chunks = data
-    g, curve, regs, strips, ol, ol_n, bound = work
+    g, curve, regs, strips, ol, ol_n, bound, fb = work
     sec, _, _, m, nr = detect_window(pose, wheel, chunks, track, g, curve, regs, bound)
     if nr < 0:
         return ERR_REGIONS
@@ -326,7 +341,7 @@ def kp_fastsim_kernel(pose, data, out):  # pragma: no cover - compiled
         reg = regs[r]
         extra = _rise(track, prm, pose, reg[R_U], reg[R_ANGLE]) if prm[P_RISE] > 0.0 else 0.0
         k = _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra, out, total, strips, ol,
-                    ol_n)
+                    ol_n, fb)
         if k < 0:
             return ERR_PATCHES
         total += k

@@ -71,6 +71,7 @@ from ...normal.kik_piotrowski import kernel_table, kik_piotrowski
 from ...normal.kp_closed_form import kp_vs_hertz, strip_area_error, strip_force_error
 from ...params import Param
 from ...registry import builtin_model
+from ...tangential.fastsim import FB_ROWS
 from ...tangential.kalker import kalker_table
 from ...types import ContactPatch, ContactResult, PoseError, WheelRailPose
 from ._kernel import ERRORS, MAX_PATCHES, creep_strips, fastsim_cells, kp_fastsim_kernel, pack
@@ -130,7 +131,8 @@ def cell_fastsim(y, w, half_length, x_mid, p_max, xi, eta, phi, L1, L2, L3, mu, 
     c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     y = c(y)
     return fastsim_cells(y, float(w), c(half_length), c(x_mid), c(p_max), c(xi), c(eta), c(phi), y.size,
-                         float(L1), float(L2), float(L3), float(mu), int(nx), float(N), np.zeros(int(nx)))
+                         float(L1), float(L2), float(L3), float(mu), int(nx), float(N), np.zeros(int(nx)),
+                         np.zeros((FB_ROWS, y.size)))
 
 
 @builtin_model
