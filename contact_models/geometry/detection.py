@@ -235,7 +235,7 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
 
 
 @numba.njit(cache=True)
-def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope, zblk, sblk, zfine, sfine, g, curve,
+def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope, zblk, sblk, g, curve,
                       work):  # pragma: no cover - compiled
     """:func:`separation` on the wheel samples that can reach the rail only: every grid point where the
     separation is negative gets exactly the value :func:`separation` gives it, others may be left out.
@@ -243,16 +243,17 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     A chunk of wheel samples (:func:`wheel_chunks`) is skipped when the lowest its samples can be (their
     rolled height: the yaw construction only lifts a sample, ``z + R (1 - cos theta)``) lies above the highest
     rail grid point their curve points can cover (their rolled lateral range widened by the yaw shift
-    ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``;
-    heights and slopes bounded by the section's block maxima ``zblk``, ``sblk``). The curve is computed for the
-    samples from the first to the last chunk kept, and from far enough before them that the folding guard
-    (a running maximum from the first sample) is the same (``bound``: per chunk, the running bound of the
-    curve's lateral position). ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under
-    them (elsewhere ``g`` is not written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
+    ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``,
+    |slope|max the section's largest: the yaw solve reads the grid's slopes only; heights bounded by the
+    section's block maxima ``zblk``, slopes by ``sblk``). The curve is computed for the samples of the first to
+    the last chunk kept, and from far enough before them that the folding guard (a running maximum from the
+    first sample) is the same (``work[0]``: per chunk, the running bound of the curve's lateral position).
+    ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under them (elsewhere ``g`` is not
+    written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
     """
     uw, zw, Rw, zmax, Rmax = wheel
     ch, czmin, czmax, crmax = chunks
-    bound, chunk_dy = work[0], work[1]
+    bound = work[0]
     n = u.size
     u0g = u[0]
     h = u[1] - u[0]
@@ -270,6 +271,13 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     asp = abs(sp)
     inv_h = 1.0 / h
     nb = zblk.size
+    smax = math.inf
+    if nb > 0:
+        smax = sblk[0]
+        for bq in range(1, nb):
+            if sblk[bq] > smax:
+                smax = sblk[bq]
+    fy = min(1.0, smax * asp) * (1.0 + 1e-9)
     c0 = i0 // ch
     c1 = (i1 - 2) // ch          # chunks holding the pairs (q, q + 1), i0 <= q < i1 - 1
     ca = -1
@@ -287,63 +295,19 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
             zlow = vertical + min(sr * ua, sr * ub) + cr * zl
         umin = lateral + cp * dmin
         umax = lateral + cp * dmax
-        if yaw == 0.0:
-            dy = 0.0
-        else:
-            reach = crmax[cc] * asp
-            ja = int(math.floor((umin - reach - u0g) * inv_h)) - 1
-            jb = int(math.ceil((umax + reach - u0g) * inv_h)) + 1
-            smax = _block_max(sblk, n, ja, jb) if nb > 0 else math.inf
-            if smax < 0.0:         # no grid point within reach (-inf): the slope bound is of no use
-                smax = math.inf
-            dy = reach * min(1.0, smax * asp) * (1.0 + 1e-9) + 1e-12
+        dy = 0.0 if yaw == 0.0 else crmax[cc] * asp * fy + 1e-12
+        bound[cc - c0] = max(run, umax + dy)
+        run = bound[cc - c0]
         ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
         jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
-        bound[cc - c0] = max(run, umax + dy)
-        chunk_dy[cc - c0] = dy
-        run = bound[cc - c0]
         if zlow - _block_max(zblk, n, ja, jb) < 1e-12:
             if ca < 0:
                 ca = cc
             cb = cc
     if ca < 0:
         return 0, 0, 0
-    # second level: the pairs (q, q + 1) of the kept chunks one by one, against the heights of the grid points
-    # around them: the six of zfine[j] (rail_track.fine_max) when the pair's reach lies within them, else the
-    # block maxima over its reach (its chunk's yaw shift)
-    qa = -1
-    qb = -1
-    for q in range(max(ca * ch, i0), min((cb + 1) * ch, i1 - 1)):
-        if roll == 0.0:
-            da, db = uw[q], uw[q + 1]
-            za, zb = zw[q] + vertical, zw[q + 1] + vertical
-        else:
-            da, db = cr * uw[q] - sr * zw[q], cr * uw[q + 1] - sr * zw[q + 1]
-            za, zb = vertical + sr * uw[q] + cr * zw[q], vertical + sr * uw[q + 1] + cr * zw[q + 1]
-        ua = lateral + cp * min(da, db)
-        ub = lateral + cp * max(da, db)
-        cq = q // ch - c0
-        dy = chunk_dy[cq]
-        jq = int(math.floor((ua - u0g) * inv_h))
-        fine = 0 <= jq and jq + 3 <= n - 1
-        if fine and yaw != 0.0:
-            d1 = max(Rw[q], Rw[q + 1]) * asp * min(1.0, sfine[jq] * asp) * (1.0 + 1e-9) + 1e-12
-            if ub + d1 <= u0g + (jq + 3) * h and ua - d1 >= u0g + (jq - 1) * h:
-                dy = d1            # the yaw iteration stays within the six points whose slopes bound it
-        ja = int(math.floor((ua - dy - u0g) * inv_h))
-        jb = int(math.ceil((ub + dy - u0g) * inv_h))
-        if jb < 0 or ja > n - 1:
-            continue               # no grid point under the pair
-        if fine and jq - 2 <= ja and jb <= jq + 3:
-            zmx = zfine[jq]
-        else:
-            zmx = _block_max(zblk, n, ja - 1, jb + 1)
-        if min(za, zb) - zmx < 1e-12:
-            if qa < 0:
-                qa = q
-            qb = q + 1
-    if qa < 0:
-        return 0, 0, 0
+    qa = max(ca * ch, i0)
+    qb = min((cb + 1) * ch, i1 - 1)
     ca = qa // ch
     qs = qa
     if roll != 0.0 or yaw != 0.0:
@@ -552,7 +516,7 @@ def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: 
     sec = rail_section(track, pose[S])
     u, zr, slope = sec[0], sec[1], sec[2]
     lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
-                                  sec[7], sec[8], sec[9], sec[10], g, curve, work)
+                                  sec[7], sec[8], g, curve, work)
     nr = intervals(g, lo, hi, u, zr, slope, curve, m, pose[YAW], regs) if m > 0 else 0
     return sec, lo, hi, m, nr
 

@@ -30,7 +30,7 @@ import numpy as np
 from ..uniform_table import bracket
 
 __all__ = ["pack_rail", "rail_section", "rail_height_at", "spline_point", "natural_spline", "spline_on_grid", "profile_section",
-           "block_max", "fine_max", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
+           "block_max", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
 
 RT_CONSTANT, RT_POINTS, RT_GRID = 0, 1, 2
 # ints: kind, number of segments, cubic (1) or linear (0) in s, grid points of the constant section
@@ -39,8 +39,7 @@ _I_KIND, _I_NSEG, _I_CUBIC = range(3)
 _F_SLO, _F_SHI, _F_DU = range(3)
 # work state: s of the held section (NaN: none), its grid size, its point count
 _W_S, _W_NG, _W_NP = range(3)
-#: Grid points per block of a section's block maxima (``sec[7]``: height, ``sec[8]``: |slope|); with the
-#: six-point maxima of :func:`fine_max` (``sec[9]``, ``sec[10]``) the bounds
+#: Grid points per block of a section's block maxima (``sec[7]``: height, ``sec[8]``: |slope|): the bounds
 #: :func:`~contact_models.geometry.detection.separation_window` uses to skip wheel samples far from the rail.
 BLK = 8
 
@@ -149,22 +148,6 @@ def block_max(z, slope, n, zb, sb):  # pragma: no cover - compiled
         sb[b] = sm
 
 
-@numba.njit(cache=True)
-def fine_max(z, slope, n, zf, sf):  # pragma: no cover - compiled
-    """Maxima over the six grid points ``i - 2 .. i + 3`` (clipped to the grid) of the heights ``z[:n]`` into
-    ``zf[i]`` and of ``|slope[:n]|`` into ``sf[i]``."""
-    for i in range(n):
-        j0 = max(i - 2, 0)
-        j1 = min(i + 4, n)
-        zm = z[j0]
-        sm = abs(slope[j0])
-        for j in range(j0 + 1, j1):
-            zm = max(zm, z[j])
-            sm = max(sm, abs(slope[j]))
-        zf[i] = zm
-        sf[i] = sm
-
-
 # -- compiled section at s -----------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _points_at(track, s, pu, pz):  # pragma: no cover - compiled
@@ -207,25 +190,23 @@ def _grid_blend(track, s, z_out, s_out):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def rail_section(track, s):  # pragma: no cover - compiled
-    """The rail section at track coordinate s: ``(u, z, slope, pu, pz, pM, n_points, z_blocks, slope_blocks,
-    z_fine, slope_fine)``.
+    """The rail section at track coordinate s: ``(u, z, slope, pu, pz, pM, n_points, z_blocks, slope_blocks)``.
 
     ``u`` is the uniform lateral grid of the section, ``z`` and ``slope`` its height and dz/du there;
     ``pu, pz, pM`` the section's points and natural-spline second derivatives (for
-    :func:`spline_point`); ``z_blocks``, ``slope_blocks`` the :func:`block_max` and ``z_fine``, ``slope_fine``
-    the :func:`fine_max` of z and |slope|. Arrays are views into the packed rail: valid until the next call.
+    :func:`spline_point`); ``z_blocks``, ``slope_blocks`` the :func:`block_max` of z and |slope|. Arrays are views into the packed rail: valid until the next call.
     """
     ints, flt, base, work = track[0], track[1], track[2], track[10]
     kind = ints[_I_KIND]
     if kind == RT_CONSTANT or (kind == RT_POINTS and not (flt[_F_SLO] <= s <= flt[_F_SHI])):
         return base
-    state, grid, pts, tmp, blk, fin = work[0], work[1], work[2], work[3], work[5], work[6]
+    state, grid, pts, tmp, blk = work[0], work[1], work[2], work[3], work[5]
     if state[_W_S] == s:
         ng = int(state[_W_NG])
         npt = int(state[_W_NP])
         nb = (ng + BLK - 1) // BLK
         return (grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt, blk[0, :nb],
-                blk[1, :nb], fin[0, :ng], fin[1, :ng])
+                blk[1, :nb])
     if kind == RT_POINTS:
         npt = _points_at(track, s, pts[0], pts[1])
         natural_spline(pts[0], pts[1], npt, pts[2], tmp[0], tmp[1])
@@ -249,13 +230,12 @@ def rail_section(track, s):  # pragma: no cover - compiled
         npt = ng
         natural_spline(pts[0], pts[1], npt, pts[2], tmp[0], tmp[1])
     block_max(grid[1], grid[2], ng, blk[0], blk[1])
-    fine_max(grid[1], grid[2], ng, fin[0], fin[1])
     state[_W_S] = s
     state[_W_NG] = ng
     state[_W_NP] = npt
     nb = (ng + BLK - 1) // BLK
     return (grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt, blk[0, :nb],
-            blk[1, :nb], fin[0, :ng], fin[1, :ng])
+            blk[1, :nb])
 
 
 @numba.njit(cache=True)
@@ -301,10 +281,9 @@ def profile_section(profile, du: float) -> tuple:
     pM = np.zeros(pu.size)
     natural_spline(pu, pz, pu.size, pM, np.zeros(pu.size), np.zeros(pu.size))
     nb = (u.size + BLK - 1) // BLK
-    zb, sb, zf, sf = np.zeros(nb), np.zeros(nb), np.zeros(u.size), np.zeros(u.size)
+    zb, sb = np.zeros(nb), np.zeros(nb)
     block_max(z, sl, u.size, zb, sb)
-    fine_max(z, sl, u.size, zf, sf)
-    return (u, z, sl, pu, pz, pM, int(pu.size), zb, sb, zf, sf)
+    return (u, z, sl, pu, pz, pM, int(pu.size), zb, sb)
 
 
 def pack_rail(rail, du: float, base_s: float | None = None) -> tuple:
@@ -377,5 +356,5 @@ def _assemble(kind, s_lo, s_hi, du, base, segs, cubic, grid, max_grid, max_pts) 
     mp_all = max(max_pts, mp, 4)
     mg = max(max_grid, 4)
     work = (np.array([math.nan, 0.0, 0.0]), np.zeros((3, mg)), np.zeros((3, mp_all)), np.zeros((2, mp_all)),
-            np.zeros((3, mp_all)), np.zeros((2, (mg + BLK - 1) // BLK)), np.zeros((2, mg)))
+            np.zeros((3, mp_all)), np.zeros((2, (mg + BLK - 1) // BLK)))
     return (ints, flt, base, knots, nk, npt, coef, gs, gz, gsl, work, gu)

@@ -13,7 +13,7 @@ from contact_models.geometry.detection import (C_U, CURVE_ROWS, N_REGION, R_ANGL
                                                wheel_arrays, wheel_chunks)
 from contact_models.geometry.interference import InterferenceGeometry
 from contact_models.geometry.profiles import ConstantRail, RailSurface
-from contact_models.geometry.rail_track import (BLK, block_max, fine_max, pack_rail, rail_height_at, rail_section,
+from contact_models.geometry.rail_track import (BLK, block_max, pack_rail, rail_height_at, rail_section,
                                                 spline_point)
 from contact_models.kernel import PATCH_COLUMNS
 from contact_models.testing import circular_rail
@@ -127,13 +127,12 @@ def test_detection_equals_interference_geometry(run1):
 
 
 def _bounds(z, slope):
-    """The block (BLK points) and six-point maxima of z and |slope| that separation_window reads."""
+    """The block (BLK points) maxima of z and |slope| that separation_window reads."""
     n = z.size
     nb = (n + BLK - 1) // BLK
-    zb, sb, zf, sf = np.zeros(nb), np.zeros(nb), np.zeros(n), np.zeros(n)
+    zb, sb = np.zeros(nb), np.zeros(nb)
     block_max(z, slope, n, zb, sb)
-    fine_max(z, slope, n, zf, sf)
-    return zb, sb, zf, sf
+    return zb, sb
 
 
 def _poses(rng, k):
@@ -175,13 +174,13 @@ def test_windowed_separation_is_the_separation_wherever_negative(run):
         track = pack_rail(rail, 1e-4)
         for s in s_values:
             sec = rail_section(track, s)
-            for got, want in zip(sec[7:11], _bounds(sec[1], sec[2])):
+            for got, want in zip(sec[7:9], _bounds(sec[1], sec[2])):
                 np.testing.assert_array_equal(got, want)
             geo = InterferenceGeometry(wheel, rail.section(s), du=1e-4)
             w = wheel_arrays(geo)
             chunks = wheel_chunks(w)
             u, zr, sl = geo.u, geo.z_rail, geo.slope_rail
-            zb, sb, zf, sf = _bounds(zr, sl)
+            zb, sb = _bounds(zr, sl)
             n = u.size
             g, gw = np.zeros(n), np.zeros(n)
             curve, curve_w = np.zeros((CURVE_ROWS, w[0].size)), np.zeros((CURVE_ROWS, w[0].size))
@@ -189,7 +188,7 @@ def test_windowed_separation_is_the_separation_wherever_negative(run):
             for k, (lat, vert, roll, yaw) in enumerate(_poses(rng, 60)):
                 lo, hi, m = separation(w, lat, vert, roll, yaw, u, zr, sl, g, curve)
                 gw[:] = np.nan   # separation_window writes g[lo:hi] only
-                low, hiw, mw = separation_window(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, zf, sf, gw,
+                low, hiw, mw = separation_window(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, gw,
                                                  curve_w, work)
                 neg = np.flatnonzero(g < 0.0)
                 n_neg += neg.size
@@ -207,7 +206,7 @@ def test_windowed_separation_is_the_separation_wherever_negative(run):
                 if k % 5 == 0:   # the Python source of the window (its compiled helpers) gives the same
                     g2 = np.full(n, np.nan)
                     c2 = np.zeros_like(curve_w)
-                    got = separation_window.py_func(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, zf, sf, g2,
+                    got = separation_window.py_func(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, g2,
                                                     c2, np.zeros_like(work))
                     assert got == (low, hiw, mw)
                     np.testing.assert_array_equal(g2[low:hiw], gw[low:hiw])
