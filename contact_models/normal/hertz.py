@@ -38,7 +38,7 @@ import numba
 from scipy.special import ellipe, ellipk
 
 from contact_models.types import Material, PoseError
-from contact_models.uniform_table import interp_sorted
+from contact_models.uniform_table import bracket
 
 __all__ = [
     "HertzSolution",
@@ -204,10 +204,19 @@ def hertz_table():
 @numba.njit(cache=True)
 def hertz_mnr_tabulated(A, B, ly, lm, ln_, lr):  # pragma: no cover - compiled
     """(m, n, r) of :func:`hertz_coefficients_fast` for scalar curvature sums A, B > 0, inside Numba
-    kernels (``ly, lm, ln_, lr`` = :func:`hertz_table`); the same interpolation."""
+    kernels (``ly, lm, ln_, lr`` = :func:`hertz_table`); the same interpolation (``interp_sorted`` of each
+    column, the interval found once for the three)."""
     x = math.log(min(A, B) / max(A, B))
-    return (math.exp(interp_sorted(ly, lm, x)), math.exp(interp_sorted(ly, ln_, x)),
-            math.exp(interp_sorted(ly, lr, x)))
+    n = ly.size
+    if x <= ly[0]:
+        return math.exp(lm[0]), math.exp(ln_[0]), math.exp(lr[0])
+    if x >= ly[n - 1]:
+        return math.exp(lm[n - 1]), math.exp(ln_[n - 1]), math.exp(lr[n - 1])
+    k = bracket(ly, 0, n, x)
+    dx = ly[k + 1] - ly[k]
+    t = x - ly[k]
+    return (math.exp(lm[k] + (lm[k + 1] - lm[k]) / dx * t), math.exp(ln_[k] + (ln_[k + 1] - ln_[k]) / dx * t),
+            math.exp(lr[k] + (lr[k + 1] - lr[k]) / dx * t))
 
 
 def hertz_coefficients_fast(A, B):

@@ -160,6 +160,25 @@ def test_fast_path_matches_exact():
     assert sf.a == pytest.approx(s.a, rel=1e-5) and sf.delta == pytest.approx(s.delta, rel=1e-5)
 
 
+def test_compiled_lookup_is_the_interpolation_of_each_column():
+    """hertz_mnr_tabulated (the kernels' lookup: one interval for the three columns) equals interp_sorted of
+    each column bit for bit (its definition), and its NumPy oracle hertz_coefficients_fast (np.interp, NumPy's
+    log: equal to round-off, 1e-13 relative): ratios over the table, both ends and beyond, the table's nodes,
+    A and B swapped."""
+    from contact_models.normal.hertz import hertz_mnr_tabulated, hertz_table
+    from contact_models.uniform_table import interp_sorted
+
+    tab = hertz_table()
+    ly = tab[0]
+    rng = np.random.default_rng(3)
+    ratios = np.concatenate([10.0 ** rng.uniform(-7.0, 0.0, 400), np.exp(ly[::97]), [1e-6, 1e-7, 1.0]])
+    for A, B in [(r, 1.0) for r in ratios] + [(2.5, 2.5 * r) for r in ratios[::7]]:
+        got = hertz_mnr_tabulated(A, B, *tab)
+        x = math.log(min(A, B) / max(A, B))
+        assert got == tuple(math.exp(interp_sorted(ly, col, x)) for col in tab[1:])
+        np.testing.assert_allclose(got, hertz_coefficients_fast(A, B), rtol=1e-13, atol=0)
+
+
 def test_vectorised_equals_scalar():
     A = np.array([0.3, 1.0, 4.0])
     B = np.array([2.0, 1.0, 0.5])
