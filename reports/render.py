@@ -12,6 +12,7 @@ import base64
 import datetime as _dt
 import html
 import io
+import sys
 import textwrap
 import traceback
 from dataclasses import dataclass, field
@@ -35,7 +36,7 @@ from .snapshots import SnapshotCache
 from .style import PAPER_NAMES, color_map, missing_figure, new_figure
 
 __all__ = ["Report", "Section", "FigureBlock", "TableBlock", "TextBlock", "build_report", "write_html", "write_pdf",
-           "render_report"]
+           "write_both", "render_report"]
 
 
 @dataclass
@@ -567,8 +568,52 @@ def render_report(root, html_path=None, pdf_path=None, title: str = "wrbench rep
     report = build_report(root, title=title, reference_options=reference_options)
     if html_path is None and pdf_path is None:
         html_path, pdf_path = Path(root) / "report.html", Path(root) / "report.pdf"
-    if html_path:
+    if html_path and pdf_path:
+        write_both(report, html_path, pdf_path)
+    elif html_path:
         write_html(report, html_path)
-    if pdf_path:
+    elif pdf_path:
         write_pdf(report, pdf_path)
     return report
+
+
+def _pdf_child(report: Report, path, parent_pid: int) -> None:
+    from benchmark.procs import die_with_parent, reset_worker_signals
+    reset_worker_signals()
+    die_with_parent(parent_pid)
+    try:
+        # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html drew every
+        # figure before write_pdf in one process, so here each is drawn once without rendering, for the same PDF
+        for fig in report.figures:
+            fig.figure.draw_without_rendering()
+        write_pdf(report, path)
+    except Exception:  # noqa: BLE001 - the parent writes it again and reports the error with its own message
+        sys.exit(1)
+
+
+def write_both(report: Report, html_path, pdf_path) -> None:
+    """The HTML and the PDF at once: a forked child writes the PDF (it inherits the built report, figures
+    included) while this process writes the HTML; both are the files :func:`write_html` and :func:`write_pdf`
+    write. Where ``fork`` is not available, or when the child fails, the PDF is written here (a failure then
+    raises with its own message)."""
+    import multiprocessing as mp
+    import os
+
+    from benchmark.procs import stop_signals_blocked
+    if "fork" not in mp.get_all_start_methods():
+        write_html(report, html_path)
+        write_pdf(report, pdf_path)
+        return
+    proc = mp.get_context("fork").Process(target=_pdf_child, args=(report, pdf_path, os.getpid()),
+                                          name="wrbench report pdf", daemon=True)
+    with stop_signals_blocked():
+        proc.start()
+    try:
+        write_html(report, html_path)
+        proc.join()
+    finally:
+        if proc.is_alive():
+            proc.terminate()
+            proc.join(timeout=5)
+    if proc.exitcode != 0:
+        write_pdf(report, pdf_path)

@@ -355,3 +355,36 @@ def test_creep_characterisation_section_with_the_curves_and_the_reference_tracti
     assert any("|p_t| [MPa]" == ax.get_ylabel() for ax in tr.axes)   # the colour bars of the traction maps
     titles = [ax.get_title() for ax in tr.axes if ax.get_title()]
     assert len(titles) == 4 and all("Fx/muN" in t and "adhesion" in t for t in titles)   # the reference's forces
+
+
+def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path):
+    """render_report writes the PDF in a forked child while it writes the HTML (write_both); the files equal
+    those of write_html then write_pdf in one process (the fixture's, from another build of the same store):
+    the HTML byte for byte and every PDF page's content stream and images, the generation time masked. (The
+    child draws each figure once without rendering first, as the HTML's PNGs did in one process: a figure's
+    first draw settles e.g. the limits of equal-aspect axes.)"""
+    pypdf = pytest.importorskip("pypdf")
+    from reports.render import build_report, write_both
+    out, _ = results
+    report = build_report(out, reference_options=FAST_REF)
+    write_both(report, tmp_path / "r.html", tmp_path / "r.pdf")
+    stamp = re.compile(rb"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\+00:00")
+
+    def pages(path):
+        reader = pypdf.PdfReader(str(path))
+        got = []
+        for p in reader.pages:
+            xo = p["/Resources"].get("/XObject", {})
+            xo = xo.get_object() if hasattr(xo, "get_object") else xo
+            text = (p.extract_text() or "").encode()
+            # the title page's generation time: compared as text (the content stream holds glyph ids)
+            body = stamp.sub(b"T", text) if stamp.search(text) else p.get_contents().get_data()
+            got.append((body, [xo[k].get_object().get_data() for k in sorted(xo)]))
+        return got
+
+    def masked(path):
+        return stamp.sub(b"T", path.read_bytes())
+    assert masked(tmp_path / "r.html") == masked(out / "report.html")
+    a, b = pages(tmp_path / "r.pdf"), pages(out / "report.pdf")
+    assert len(a) == len(b) > len(report.figures)
+    assert [i for i, (x, y) in enumerate(zip(a, b)) if x != y] == []
