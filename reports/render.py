@@ -191,6 +191,7 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
     ``reference_options`` go to ``halfspace_snapshot`` (e.g. ``{"cells": 32, "max_refinements": 0}`` for a quick look).
     """
     data = ReportData(root)
+    damage = _Forked(_damage_section, data)        # the damage section meanwhile in a forked child
     snaps = SnapshotCache(reference_options)
     models = data.models
     colors = color_map(models + ["halfspace"])
@@ -279,7 +280,7 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
     agree.blocks.append(TableBlock("peaks", "Peak values per model", T.peaks(data)))
     sections.append(agree)
 
-    sections.append(_damage_section(data))
+    sections.append(damage.result())
 
     sweep = Section("sweeps", "Static contact-sweep comparison")
     sweep.blocks.extend(_sweep_figures(data))
@@ -322,6 +323,58 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
     return Report(title=title, root=str(data.root), sections=sections, claims=claim_results,
                   notices=list(data.notices),
                   generated_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+
+
+class _Forked:
+    """``fn(*args)`` in a forked child (its value pickled back), or here where ``fork`` is not available or the
+    child fails (then an error is raised here, with its own message). Blocks of figures pickle (matplotlib
+    figures do), so a section can be built beside the rest of the report."""
+
+    def __init__(self, fn, *args):
+        import multiprocessing as mp
+        import os
+
+        from benchmark.procs import stop_signals_blocked
+        self.fn, self.args, self.proc, self.conn = fn, args, None, None
+        if "fork" not in mp.get_all_start_methods():
+            return
+        ctx = mp.get_context("fork")
+        self.conn, child_end = ctx.Pipe(duplex=False)
+        self.proc = ctx.Process(target=_forked_main, args=(fn, args, child_end, os.getpid()),
+                                name="wrbench report", daemon=True)
+        with stop_signals_blocked():
+            self.proc.start()
+        child_end.close()
+
+    def result(self):
+        import pickle
+        value = None
+        if self.proc is not None:
+            try:
+                value = pickle.loads(self.conn.recv_bytes())
+            except (EOFError, OSError, pickle.UnpicklingError):
+                value = None
+            finally:
+                self.conn.close()
+                self.proc.join(timeout=10)
+                if self.proc.is_alive():
+                    self.proc.terminate()
+                    self.proc.join(timeout=5)
+        return self.fn(*self.args) if value is None else value
+
+
+def _forked_main(fn, args, conn, parent_pid: int) -> None:
+    import pickle
+
+    from benchmark.procs import die_with_parent, reset_worker_signals
+    reset_worker_signals()
+    die_with_parent(parent_pid)
+    try:
+        payload = pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # noqa: BLE001 - the parent computes it again and reports the error with its own message
+        sys.exit(1)
+    conn.send_bytes(payload)
+    conn.close()
 
 
 def _damage_section(data: ReportData) -> Section:

@@ -388,3 +388,26 @@ def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path):
     a, b = pages(tmp_path / "r.pdf"), pages(out / "report.pdf")
     assert len(a) == len(b) > len(report.figures)
     assert [i for i, (x, y) in enumerate(zip(a, b)) if x != y] == []
+
+
+def test_a_section_built_in_a_forked_child_equals_the_one_built_here(results):
+    """build_report builds the damage section in a forked child (reports.render._Forked) and gets it back pickled:
+    the same blocks as built in this process, tables equal and figures drawing the same PNG bytes; a child that
+    fails leaves the work to this process, whose error is then raised here."""
+    from reports.blocks import FigureBlock, TableBlock
+    from reports.data import ReportData
+    from reports.render import _damage_section, _Forked
+    out, _ = results
+    data = ReportData(out)
+    here, there = _damage_section(data), _Forked(_damage_section, data).result()
+    assert [type(b) for b in there.blocks] == [type(b) for b in here.blocks] and len(here.blocks) > 5
+    for a, b in zip(here.blocks, there.blocks):
+        if isinstance(a, TableBlock):
+            assert a.frame.equals(b.frame) and a.title == b.title
+        elif isinstance(a, FigureBlock):
+            assert (a.fig_id, a.missing) == (b.fig_id, b.missing) and a.png() == b.png()
+
+    def boom():
+        raise ValueError("no damage today")
+    with pytest.raises(ValueError, match="no damage today"):
+        _Forked(boom).result()
