@@ -355,3 +355,59 @@ def test_creep_characterisation_section_with_the_curves_and_the_reference_tracti
     assert any("|p_t| [MPa]" == ax.get_ylabel() for ax in tr.axes)   # the colour bars of the traction maps
     titles = [ax.get_title() for ax in tr.axes if ax.get_title()]
     assert len(titles) == 4 and all("Fx/muN" in t and "adhesion" in t for t in titles)   # the reference's forces
+
+
+def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path):
+    """render_report writes the PDF in a forked child while it writes the HTML (write_both); the files equal
+    those of write_html then write_pdf in one process (the fixture's, from another build of the same store):
+    the HTML byte for byte and every PDF page's content stream and images, the generation time masked. (The
+    child draws each figure once without rendering first, as the HTML's PNGs did in one process: a figure's
+    first draw settles e.g. the limits of equal-aspect axes.)"""
+    pypdf = pytest.importorskip("pypdf")
+    from reports.render import build_report, write_both
+    out, _ = results
+    report = build_report(out, reference_options=FAST_REF)
+    write_both(report, tmp_path / "r.html", tmp_path / "r.pdf")
+    stamp = re.compile(rb"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\+00:00")
+
+    def pages(path):
+        reader = pypdf.PdfReader(str(path))
+        got = []
+        for p in reader.pages:
+            xo = p["/Resources"].get("/XObject", {})
+            xo = xo.get_object() if hasattr(xo, "get_object") else xo
+            text = (p.extract_text() or "").encode()
+            # the title page's generation time: compared as text (the content stream holds glyph ids)
+            body = stamp.sub(b"T", text) if stamp.search(text) else p.get_contents().get_data()
+            got.append((body, [xo[k].get_object().get_data() for k in sorted(xo)]))
+        return got
+
+    def masked(path):
+        return stamp.sub(b"T", path.read_bytes())
+    assert masked(tmp_path / "r.html") == masked(out / "report.html")
+    a, b = pages(tmp_path / "r.pdf"), pages(out / "report.pdf")
+    assert len(a) == len(b) > len(report.figures)
+    assert [i for i, (x, y) in enumerate(zip(a, b)) if x != y] == []
+
+
+def test_a_section_built_in_a_forked_child_equals_the_one_built_here(results):
+    """build_report builds the damage section in a forked child (reports.render._Forked) and gets it back pickled:
+    the same blocks as built in this process, tables equal and figures drawing the same PNG bytes; a child that
+    fails leaves the work to this process, whose error is then raised here."""
+    from reports.blocks import FigureBlock, TableBlock
+    from reports.data import ReportData
+    from reports.render import _damage_section, _Forked
+    out, _ = results
+    data = ReportData(out)
+    here, there = _damage_section(data), _Forked(_damage_section, data).result()
+    assert [type(b) for b in there.blocks] == [type(b) for b in here.blocks] and len(here.blocks) > 5
+    for a, b in zip(here.blocks, there.blocks):
+        if isinstance(a, TableBlock):
+            assert a.frame.equals(b.frame) and a.title == b.title
+        elif isinstance(a, FigureBlock):
+            assert (a.fig_id, a.missing) == (b.fig_id, b.missing) and a.png() == b.png()
+
+    def boom():
+        raise ValueError("no damage today")
+    with pytest.raises(ValueError, match="no damage today"):
+        _Forked(boom).result()
