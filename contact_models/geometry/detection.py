@@ -175,9 +175,16 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
         for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
             if uc[q] < uc[q - 1]:
                 uc[q] = uc[q - 1]
+    lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n)
+    return lo, hi, m
+
+
+@numba.njit(cache=True)
+def _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n):  # pragma: no cover - compiled
+    """The separation ``g[lo:hi]`` of the curve ``(uc, zc)[:m]`` above the rail grid points it covers (merge
+    walk, numpy.interp semantics); returns ``(lo, hi)`` with ``hi >= lo``."""
     lo = max(int(math.ceil((uc[0] - u0) / h - 1e-9)), 0)
     hi = min(int(math.floor((uc[m - 1] - u0) / h + 1e-9)) + 1, n)
-    # the curve on the grid (merge walk, numpy.interp semantics)
     q = 0
     for i in range(lo, hi):
         x = u[i]
@@ -188,7 +195,7 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
         if w > 1.0:
             w = 1.0
         g[i] = zc[q] + w * (zc[q + 1] - zc[q]) - zr[i]
-    return lo, max(hi, lo), m
+    return lo, max(hi, lo)
 
 
 @numba.njit(cache=True)
@@ -336,19 +343,8 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
             row = curve[r]
             for q in range(m):
                 row[q] = row[q + k]
-    lo = max(int(math.ceil((uc[0] - u0g) / h - 1e-9)), 0)
-    hi = min(int(math.floor((uc[m - 1] - u0g) / h + 1e-9)) + 1, n)
-    q = 0
-    for i in range(lo, hi):
-        x = u[i]
-        while q < m - 2 and uc[q + 1] <= x:
-            q += 1
-        dd = uc[q + 1] - uc[q]
-        w = (x - uc[q]) / dd if dd > 0.0 else 0.0
-        if w > 1.0:
-            w = 1.0
-        g[i] = zc[q] + w * (zc[q + 1] - zc[q]) - zr[i]
-    return lo, max(hi, lo), m
+    lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0g, h, n)
+    return lo, hi, m
 
 
 @numba.njit(cache=True)
