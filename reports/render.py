@@ -1,7 +1,7 @@
 """Assemble the report from a results folder and write it as one self-contained HTML file and a PDF.
 
 :func:`build_report` reads the store (never simulates), makes every figure and table and
-returns a :class:`Report`; :func:`write_html` and :func:`write_pdf` render the same content.
+returns a :class:`Report`; :func:`write_html` and :func:`reports.pdf.write_pdf` render the same content.
 Figures are embedded in the HTML as base64 PNG (no external requests); the PDF has one
 page per figure and the tables as text pages (TrueType fonts, so the text extracts).
 """
@@ -11,9 +11,7 @@ from __future__ import annotations
 import base64
 import datetime as _dt
 import html
-import io
 import sys
-import textwrap
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,8 +30,9 @@ from . import tables as T
 from .blocks import FigureBlock, Section, TableBlock, TextBlock
 from .claims_paper import paper_claims
 from .data import RUN_TITLES, ReportData
+from .pdf import _pdf_child, write_pdf
 from .snapshots import SnapshotCache
-from .style import PAPER_NAMES, color_map, missing_figure, new_figure
+from .style import PAPER_NAMES, color_map, missing_figure
 
 __all__ = ["Report", "Section", "FigureBlock", "TableBlock", "TextBlock", "build_report", "write_html", "write_pdf",
            "write_both", "render_report"]
@@ -514,107 +513,6 @@ def write_html(report: Report, path) -> Path:
     return path
 
 
-# -- PDF -------------------------------------------------------------------------------------------------
-_ROWS_PER_PAGE = 62
-
-
-def _table_pages(block: TableBlock) -> list[Figure]:
-    """A table as monospaced text on A4-landscape pages (long cells wrap; text stays extractable)."""
-    df = block.frame
-    pages = []
-    if df is None or df.empty:
-        lines = [block.empty_text]
-    else:
-        cols = [str(c) for c in df.columns]
-        n = len(cols)
-        budget = 190                                        # characters across A4 landscape at 6.5 pt
-        cells = [[" ".join(str(v).split()) if v is not None else "-" for v in row] for row in df.itertuples(index=False)]
-        widths = [max([len(c)] + [len(r[i]) for r in cells[:300]]) for i, c in enumerate(cols)]
-        while sum(widths) + 2 * (n - 1) > budget and max(widths) > 10:
-            i = widths.index(max(widths))
-            widths[i] -= 1
-
-        def fmt(values):
-            wrapped = [textwrap.wrap(v, w, break_long_words=True) or [""] for v, w in zip(values, widths)]
-            return ["  ".join((wr[k] if k < len(wr) else "").ljust(w) for wr, w in zip(wrapped, widths)).rstrip()
-                    for k in range(max(len(wr) for wr in wrapped))]
-
-        head = fmt(cols)
-        lines = head + ["-" * min(budget, sum(widths) + 2 * (n - 1))]
-        for r in cells:
-            lines += fmt(r)
-    chunks = [lines[i:i + _ROWS_PER_PAGE] for i in range(0, max(len(lines), 1), _ROWS_PER_PAGE)] or [[]]
-    note = textwrap.wrap(block.note, 180) if block.note else []
-    for k, chunk in enumerate(chunks):
-        fig = new_figure(11.69, 8.27)
-        fig.set_layout_engine(None)
-        suffix = f" (page {k + 1}/{len(chunks)})" if len(chunks) > 1 else ""
-        fig.text(0.04, 0.96, "\n".join(textwrap.wrap(block.title + suffix, 120)), fontsize=11, weight="bold", va="top")
-        fig.text(0.04, 0.89, "\n".join(chunk), family="monospace", fontsize=6.5, va="top")
-        if note and k == len(chunks) - 1:
-            fig.text(0.04, 0.04, "\n".join(note), fontsize=7, va="bottom", style="italic")
-        pages.append(fig)
-    return pages
-
-
-def _text_page(title: str, paragraphs: list[str]) -> Figure:
-    fig = new_figure(11.69, 8.27)
-    fig.set_layout_engine(None)
-    fig.text(0.04, 0.95, title, fontsize=14, weight="bold", va="top")
-    body = "\n\n".join("\n".join(textwrap.wrap(p, 150)) for p in paragraphs)
-    fig.text(0.04, 0.88, body, fontsize=8, va="top")
-    return fig
-
-
-#: Data artists with more points than this are drawn as raster images in the PDF (at :data:`_PDF_DPI`); axes,
-#: labels and text stay vector. A 12,600-sample time series or a shakedown map of 10^5 patches as PDF vector
-#: paths costs seconds per page to write and to display, for no detail a reader can see.
-_PDF_RASTER_POINTS = 2000
-_PDF_DPI = 200
-
-
-def _rasterize_heavy(fig: Figure) -> None:
-    from matplotlib.collections import Collection, QuadMesh
-    from matplotlib.lines import Line2D
-    for ax in fig.axes:
-        for art in ax.get_children():
-            if isinstance(art, QuadMesh):
-                heavy = True
-            elif isinstance(art, Line2D):
-                heavy = len(art.get_xdata(orig=False)) > _PDF_RASTER_POINTS
-            elif isinstance(art, Collection):
-                heavy = len(art.get_offsets()) > _PDF_RASTER_POINTS or len(art.get_paths()) > _PDF_RASTER_POINTS
-            else:
-                heavy = False
-            if heavy:
-                art.set_rasterized(True)
-
-
-def write_pdf(report: Report, path) -> Path:
-    import matplotlib
-    from matplotlib.backends.backend_pdf import PdfPages
-    path = Path(path)
-    buf = io.BytesIO()
-    with matplotlib.rc_context({"pdf.fonttype": 42}):
-        with PdfPages(buf, metadata={"Title": report.title, "Creator": "wrbench"}) as pdf:
-            contents = [f"{i + 1}. {s.title}" for i, s in enumerate(report.sections)]
-            pdf.savefig(_text_page(report.title, [f"Results folder: {report.root}", f"Generated {report.generated_utc}",
-                                                  "Contents: " + "; ".join(contents)]))
-            for s in report.sections:
-                texts = [p for b in s.blocks if isinstance(b, TextBlock) for p in b.paragraphs]
-                if texts:
-                    pdf.savefig(_text_page(s.title, texts))
-                for b in s.blocks:
-                    if isinstance(b, FigureBlock):
-                        _rasterize_heavy(b.figure)
-                        pdf.savefig(b.figure, dpi=_PDF_DPI)
-                    elif isinstance(b, TableBlock):
-                        for page in _table_pages(b):
-                            pdf.savefig(page)
-    atomic_write_bytes(path, buf.getvalue())
-    return path
-
-
 def render_report(root, html_path=None, pdf_path=None, title: str = "wrbench report",
                   reference_options: dict | None = None) -> Report:
     """Build the report of ``root`` and write the HTML and/or PDF (default: ROOT/report.html and ROOT/report.pdf)."""
@@ -628,20 +526,6 @@ def render_report(root, html_path=None, pdf_path=None, title: str = "wrbench rep
     elif pdf_path:
         write_pdf(report, pdf_path)
     return report
-
-
-def _pdf_child(report: Report, path, parent_pid: int) -> None:
-    from benchmark.procs import die_with_parent, reset_worker_signals
-    reset_worker_signals()
-    die_with_parent(parent_pid)
-    try:
-        # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html drew every
-        # figure before write_pdf in one process, so here each is drawn once without rendering, for the same PDF
-        for fig in report.figures:
-            fig.figure.draw_without_rendering()
-        write_pdf(report, path)
-    except Exception:  # noqa: BLE001 - the parent writes it again and reports the error with its own message
-        sys.exit(1)
 
 
 def write_both(report: Report, html_path, pdf_path) -> None:
