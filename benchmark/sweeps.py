@@ -2,8 +2,9 @@
 
 Computed once after the matrix (never beside it: an extra process competing for the cores
 would inflate the cases' computing time per simulated second, Table 1), in its own process
-(:class:`SweepJob`), which computes the pieces (each model sweep per run, the half-space reference per run
-and wheel, the creep curves per model and pose) in a pool of one forked process per core, and kept like a finished case when its inputs (:func:`sweep_key`) are
+(:class:`SweepJob`), which computes the pieces (each model sweep per run, the half-space
+reference per run and wheel, the creep curves per model and pose) in a pool of one forked
+process per core; kept like a finished case when its inputs (:func:`sweep_key`) are
 unchanged. Errors are recorded in the sweeps manifest, never fatal. The report draws the
 figures from ``sweep.parquet``.
 
