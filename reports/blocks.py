@@ -1,4 +1,5 @@
-"""The blocks a report section is made of: figures, tables, text (rendered to HTML and PDF by :mod:`reports.render`)."""
+"""The blocks a report section is made of (figures, tables, text) and the report they make up (rendered to HTML by
+:mod:`reports.render`, to PDF by :mod:`reports.pdf`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 from matplotlib.figure import Figure
 
-__all__ = ["FigureBlock", "TableBlock", "TextBlock", "Section"]
+__all__ = ["FigureBlock", "TableBlock", "TextBlock", "Section", "Report"]
 
 
 @dataclass
@@ -53,3 +54,25 @@ class Section:
     sec_id: str
     title: str
     blocks: list = field(default_factory=list)
+
+
+@dataclass
+class Report:
+    """A built report: its sections of blocks (what :func:`reports.render.build_report` returns and the HTML and
+    PDF writers render)."""
+
+    title: str
+    root: str
+    generated_utc: str
+    sections: list[Section]
+    #: the paper's findings, checked (:class:`reports.claims.ClaimResult` per claim)
+    claims: list = field(default_factory=list)
+    notices: list[str] = field(default_factory=list)   # damaged cases, versions other than the lock file's
+
+    @property
+    def figures(self) -> list[FigureBlock]:
+        return [b for s in self.sections for b in s.blocks if isinstance(b, FigureBlock)]
+
+    @property
+    def tables(self) -> list[TableBlock]:
+        return [b for s in self.sections for b in s.blocks if isinstance(b, TableBlock)]

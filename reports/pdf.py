@@ -1,5 +1,5 @@
 """The report as a PDF: one page per figure (heavy data artists rasterised), the tables as text pages
-(TrueType fonts, so the text extracts); :func:`write_pdf` renders the :class:`reports.render.Report` that
+(TrueType fonts, so the text extracts); :func:`write_pdf` renders the :class:`reports.blocks.Report` that
 :func:`reports.render.build_report` built."""
 
 from __future__ import annotations
@@ -8,17 +8,13 @@ import io
 import sys
 import textwrap
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from matplotlib.figure import Figure
 
 from benchmark.store import atomic_write_bytes
 
-from .blocks import FigureBlock, TableBlock, TextBlock
+from .blocks import FigureBlock, Report, TableBlock, TextBlock
 from .style import new_figure
-
-if TYPE_CHECKING:
-    from .render import Report
 
 __all__ = ["write_pdf"]
 

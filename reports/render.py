@@ -13,7 +13,6 @@ import datetime as _dt
 import html
 import sys
 import traceback
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -27,7 +26,7 @@ from . import convergence as CV
 from . import creep_figures as CF
 from . import figures as F
 from . import tables as T
-from .blocks import FigureBlock, Section, TableBlock, TextBlock
+from .blocks import FigureBlock, Report, Section, TableBlock, TextBlock
 from .claims_paper import paper_claims
 from .data import RUN_TITLES, ReportData
 from .pdf import _pdf_child, write_pdf
@@ -36,25 +35,6 @@ from .style import PAPER_NAMES, color_map, missing_figure
 
 __all__ = ["Report", "Section", "FigureBlock", "TableBlock", "TextBlock", "build_report", "write_html", "write_pdf",
            "write_both", "render_report"]
-
-
-@dataclass
-class Report:
-    title: str
-    root: str
-    generated_utc: str
-    sections: list[Section]
-    #: the paper's findings, checked (:class:`reports.claims.ClaimResult` per claim)
-    claims: list = field(default_factory=list)
-    notices: list[str] = field(default_factory=list)   # damaged cases, versions other than the lock file's
-
-    @property
-    def figures(self) -> list[FigureBlock]:
-        return [b for s in self.sections for b in s.blocks if isinstance(b, FigureBlock)]
-
-    @property
-    def tables(self) -> list[TableBlock]:
-        return [b for s in self.sections for b in s.blocks if isinstance(b, TableBlock)]
 
 
 def _safe_fig(fig_id: str, title: str, fn: Callable[[], Figure], caption: str = "") -> FigureBlock:

@@ -171,10 +171,6 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
     _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve)
     uc = curve[C_U]
     zc = curve[C_Z]
-    if roll != 0.0 or yaw != 0.0:
-        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
-            if uc[q] < uc[q - 1]:
-                uc[q] = uc[q - 1]
     lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n)
     return lo, hi, m
 
@@ -217,7 +213,8 @@ def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
 @numba.njit(cache=True)
 def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve):  # pragma: no cover
     """The curve samples of the wheel samples i0 .. i0 + m - 1 into ``curve[:, :m]`` (module docstring; the
-    rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), before the folding guard."""
+    rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), with the folding guard (a
+    running maximum of the lateral positions from sample i0)."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(yaw), math.sin(yaw)
     for q in range(m):
@@ -239,6 +236,11 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
             curve[C_U, q] = uq
             curve[C_Z, q] = zq
             curve[C_DX, q] = dq
+    if roll != 0.0 or yaw != 0.0:
+        uc = curve[C_U]
+        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
+            if uc[q] < uc[q - 1]:
+                uc[q] = uc[q - 1]
 
 
 @numba.njit(cache=True)
@@ -332,10 +334,6 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     _curve_range(uw, zw, Rw, qs, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve)
     uc = curve[C_U]
     zc = curve[C_Z]
-    if roll != 0.0 or yaw != 0.0:
-        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
-            if uc[q] < uc[q - 1]:
-                uc[q] = uc[q - 1]
     k = qa - qs
     if k > 0:          # keep the samples from qa (the earlier ones only set the guard)
         m -= k
