@@ -26,7 +26,7 @@ import numpy as np
 
 from ..kernel import LATERAL, ROLL, S, VERTICAL, YAW
 from ..uniform_table import bracket
-from .rail_track import BLK, rail_section
+from .rail_track import BLK, rail_section, rail_section_fast
 
 __all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "yaw_point", "separation", "separation_window",
            "intervals", "curve_interp", "curve_on_grid",
@@ -67,7 +67,7 @@ def wheel_chunks(wheel: tuple, length: float = CHUNK_LENGTH) -> tuple:
     return (ch, zmin, zmax, rmax)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def grid_lerp(arr, u0, h, x):  # pragma: no cover - compiled
     """Linear interpolation of a uniform-grid array (start u0, step h) at x, clamped to the end intervals."""
     t = (x - u0) / h
@@ -81,7 +81,7 @@ def grid_lerp(arr, u0, h, x):  # pragma: no cover - compiled
     return arr[j] + w * (arr[j + 1] - arr[j])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def curve_interp(uc, vals, m, x):  # pragma: no cover - compiled
     """``numpy.interp(x, uc[:m], vals[:m])`` over the (non-decreasing) curve abscissae, clamped."""
     if x <= uc[0]:
@@ -94,7 +94,7 @@ def curve_interp(uc, vals, m, x):  # pragma: no cover - compiled
     return vals[lo] + w * (vals[lo + 1] - vals[lo])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def curve_on_grid(uc, vals, m, u, i0, i1, out):  # pragma: no cover - compiled
     """:func:`curve_interp` at the increasing grid points ``u[i0:i1]`` into ``out[:i1-i0]`` (one merge walk)."""
     q = 0
@@ -113,7 +113,7 @@ def curve_on_grid(uc, vals, m, u, i0, i1, out):  # pragma: no cover - compiled
         out[i - i0] = vals[q] + w * (vals[q + 1] - vals[q])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no cover - compiled
     """The wheel-point solve: lowest point of a yawed wheel circle above a locally straight rail.
 
@@ -144,7 +144,7 @@ def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no c
     return u0 + R * st * sp, z + R * (1.0 - q), R * st * cp - sp * d
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # pragma: no cover - compiled
     """Vertical separation g = wheel height - rail height on the rail grid ``u`` (uniform), as
     ``InterferenceGeometry.separation``; ``g = inf`` where no wheel is above.
@@ -175,7 +175,7 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
     return lo, hi, m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n):  # pragma: no cover - compiled
     """The separation ``g[lo:hi]`` of the curve ``(uc, zc)[:m]`` above the rail grid points it covers (merge
     walk, numpy.interp semantics); returns ``(lo, hi)`` with ``hi >= lo``."""
@@ -194,7 +194,7 @@ def _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n):  # pragma: no cover - compiled
     return lo, max(hi, lo)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
     """An upper bound of a quantity over the grid points i0..i1 (clipped to 0..n-1) from its block maxima
     (the maximum over the blocks they touch); -inf when no grid point is in range."""
@@ -210,7 +210,7 @@ def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
     return m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve):  # pragma: no cover
     """The curve samples of the wheel samples i0 .. i0 + m - 1 into ``curve[:, :m]`` (module docstring; the
     rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), with the folding guard (a
@@ -243,7 +243,7 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
                 uc[q] = uc[q - 1]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope, zblk, sblk, g, curve,
                       work):  # pragma: no cover - compiled
     """:func:`separation` on the wheel samples that can reach the rail only: every grid point where the
@@ -345,7 +345,7 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     return lo, hi, m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def intervals(g, lo, hi, u, zr, slope, curve, m, yaw, regs):  # pragma: no cover - compiled
     """The ``g < 0`` intervals of a separation, one region record each (module docstring), in u order, as
     ``InterferenceGeometry.regions(split="intervals")``. Returns the number of records written, or -1 when
@@ -502,12 +502,12 @@ def root_near(u, F, d, k, n):  # pragma: no cover - compiled
     return True, u[j] + w * (u[j + 1] - u[j]), d[j] + w * (d[j + 1] - d[j])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: no cover - compiled
     """:func:`detect` through :func:`separation_window`: the same interference intervals (every grid point
     with g < 0 is computed as :func:`detect` computes it), ``g`` written on ``lo:hi`` only and the curve
     buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only."""
-    sec = rail_section(track, pose[S])
+    sec = rail_section_fast(track, pose[S])
     u, zr, slope = sec[0], sec[1], sec[2]
     lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
                                   sec[7], sec[8], g, curve, work)
@@ -515,7 +515,7 @@ def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: 
     return sec, lo, hi, m, nr
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def detect(pose, wheel, track, g, curve, regs):  # pragma: no cover - compiled
     """Online detection for a pose row: the rail section at pose s (:func:`~.rail_track.rail_section`), the
     separation and its interference intervals. Returns ``(section, lo, hi, m, n_regions)`` (n_regions -1:

@@ -51,7 +51,7 @@ def pack(model, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, n_grid: int)
     return (prm, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, work, chunks)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _patch(reg, pose, sec, prm, hertz, kal, wheel_tab, rail_k, o):  # pragma: no cover - compiled
     """Hertz patch of one region into row o; False if it carries no force."""
     delta_v = reg[R_PEN]
@@ -138,7 +138,7 @@ def _patch(reg, pose, sec, prm, hertz, kal, wheel_tab, rail_k, o):  # pragma: no
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def hertz_simple_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): hertz-simple for one wheel (contract of :mod:`contact_models.kernel`)."""
     prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks = data
