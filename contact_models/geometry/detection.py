@@ -15,6 +15,11 @@ profile coordinate ``C_UW`` and circle radius ``C_R``.
 deepest grid point ``R_IMAX``, refined deepest point ``R_U`` [m] with its vertical penetration
 ``R_PEN`` [m], rail height ``R_Z`` [m], contact angle ``R_ANGLE`` [rad], wheel coordinate ``R_UW`` [m],
 rolling radius ``R_RADIUS`` [m] and lead ``R_DX`` [m].
+
+Compiled with ``error_model="numpy"``: no zero-division check (and branch) per division in the hot loops. Every
+divisor there is non-zero by construction (grid steps, ``cos`` of roll and yaw, ``sqrt(1 + x^2)``, curve
+differences tested ``> 0`` first), so the results are those of the default model bit for bit; a zero divisor
+would give inf or NaN instead of raising.
 """
 
 from __future__ import annotations

@@ -9,6 +9,9 @@ indexed by ``P_*``, ``hertz`` = :func:`~contact_models.normal.hertz.hertz_table`
 :class:`~contact_models.uniform_table.UniformTable` s, ``work = (g, curve, regs, bound)``, ``chunks`` the
 wheel's :func:`~contact_models.geometry.detection.wheel_chunks` (the detection works on the wheel samples
 that can reach the rail only: :func:`~contact_models.geometry.detection.detect_window`).
+
+Compiled with ``error_model="numpy"`` as the detection (its module docstring): the divisors are non-zero (the
+pose's speed > 0, radii, curvature sums >= ``b_floor``, a force or area tested ``> 0`` first).
 """
 
 from __future__ import annotations
