@@ -502,3 +502,51 @@ def test_sharp_edge_peak_pressure_is_resolved():
     p0 = [2 * line_load / (math.pi * b) for b, _ in hz]
     assert min(p0) / 1.08 < q.max_pressure < max(p0) * 1.08
     assert 2 * min(b for b, _ in hz) / 1.08 < width < 2 * max(b for b, _ in hz) * 1.08
+
+
+def test_warm_started_sweep_equals_cold_solves_on_the_gauge_corner():
+    """Run 2's tread patch cut at the gauge corner (s_r = 0), shifts 0, 0.5 and 1 mm in sequence: each shift's lateral
+    refinement sized from, and started from, the previous shift's solution (``warm``) against each shift solved on
+    its own. Up to the ``cells`` rule the two are the same solve (``base`` identical, so are the creep forces solved
+    on it). The refined grids differ (the warm one sized at once, the cold one through halvings of the cell), each
+    meeting the resolution rule: the peaks within 1/(2 N^2) of the converged one each (:mod:`.resolution`, the
+    sum of the two bounds between them); areas within 1 % (the count of loaded cells: the longitudinal cells,
+    1/64 of the patch, are the same; the lateral ones below 1/300 of it); the load exact; the wheel height within
+    0.2 % of the approach (a force error 0.25 (2/n)^2 of the midpoint rule, n = 64, on the approach of a contact
+    whose force grows with its 3/2 power)."""
+    from contact_models.normal.halfspace.resolution import EDGE_CELLS
+    pytest.importorskip("scenarios.loader")
+    from scenarios.sweep_setup import track_setup
+    st = track_setup("run2")
+    section = st.rail_left.section(st.s)
+    prev = None
+    for shift in (0.0, 0.0005, 0.001):
+        pose = _run1_pose(st, shift)
+        cold = solve_pose(st.wheel, section, pose, st.material, vertical_load=54.5e3)
+        warm = solve_pose(st.wheel, section, pose, st.material, vertical_load=54.5e3, warm=prev)
+        assert cold.base is not None and warm.base is not None          # the corner is refined in both
+        for a, b in zip(cold.base.pressures, warm.base.pressures):
+            assert np.array_equal(a, b)
+        assert warm.vertical_force == pytest.approx(54.5e3, rel=1e-9)
+        assert warm.info["converged"]
+        (p,), (q,) = cold.patches, warm.patches
+        assert q.max_pressure == pytest.approx(p.max_pressure, rel=2 / (2 * EDGE_CELLS**2))
+        assert 13.2e9 < q.max_pressure < 13.8e9       # 13.51 GPa converged at shift 0 (module resolution), +-1.4 %
+        assert q.area == pytest.approx(p.area, rel=0.01)
+        assert warm.pose.vertical == pytest.approx(cold.pose.vertical, abs=2e-3 * q.approach)
+        prev = warm
+
+
+def test_refined_and_unrefined_agree_where_no_corner_is_in_the_patch():
+    """Run 1 (smooth profiles): the sharp-curvature rule asks for nothing, so the solve with it is the solve without
+    it (``edge_cells=0``), bit for bit, on the tread and on the flange; a warm start changes nothing there."""
+    st = _run1()
+    for shift in (0.0, 0.0065):
+        pose = _run1_pose(st, shift)
+        a = solve_pose(st.wheel, st.rail_left, pose, st.material, vertical_load=54.5e3)
+        b = solve_pose(st.wheel, st.rail_left, pose, st.material, vertical_load=54.5e3, edge_cells=0)
+        c = solve_pose(st.wheel, st.rail_left, pose, st.material, vertical_load=54.5e3, warm=a)
+        assert a.base is None
+        for x in (b, c):
+            assert x.pose.vertical == a.pose.vertical
+            assert all(np.array_equal(p, q) for p, q in zip(a.pressures, x.pressures))

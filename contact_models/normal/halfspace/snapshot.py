@@ -33,7 +33,7 @@ import numpy as np
 from ...geometry.profiles import Profile, RailSurface, WheelProfile
 from ...types import Material, PoseError, WheelRailPose
 from .geometry import MAX_TILT, GroupGrid, PoseGeometry, group_regions, overlap_window
-from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps
+from .resolution import EDGE_CELLS, EDGE_MAX_CELLS, EDGE_PASSES, edge_caps, edge_cell_size
 from .solver import Block, solve_normal
 
 __all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError"]
@@ -188,7 +188,8 @@ def _blocks(grids, vertical_load: bool):
 def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRailPose, material: Material = Material(),
                *, normal_force: float | None = None, vertical_load: float | None = None, cells: int = 64,
                coarse_cells: int = 24, refine_tol: float = 0.01, max_refinements: int = 0, edge_cells: int = EDGE_CELLS,
-               du: float = 2e-5, depth_hint: float | None = None, tol: float = 1e-8) -> PoseSolution:
+               du: float = 2e-5, depth_hint: float | None = None, warm: "PoseSolution | None" = None,
+               tol: float = 1e-8) -> PoseSolution:
     """Half-space solution of a wheel-rail pose at a prescribed load (or as the pose stands).
 
     Parameters
@@ -217,6 +218,12 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         Lateral sampling of the profiles for the interference search [m].
     depth_hint : float, optional
         Expected normal approach [m] (e.g. a neighbouring shift's): sizes the coarse grid.
+    warm : PoseSolution, optional
+        A neighbouring pose's solution (the previous shift of a sweep). Where a patch needs the lateral
+        refinement of a sharp curvature and ``warm`` has a refined grid there, the refined grid is sized at
+        once from ``warm`` (the rule of :mod:`.resolution` on its pressure) and its first CG solve starts from
+        ``warm``'s pressure instead of passing through the halvings of the lateral cell. Everything up to
+        the ``cells`` rule (``base``) is solved exactly as without it.
     tol : float
         Relative pressure change that stops the CG iterations.
 
@@ -266,10 +273,13 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
     if not live:
         return PoseSolution([], pose_c, info=info)
 
-    # -- 2. fine grids sized from the coarse patches (through one intermediate resolution)
-    grids, sol, change, base = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info)
+    # -- 2. fine grids sized from the coarse patches (through one intermediate resolution), at the ``cells`` rule
+    fine_in = (list(live), grids_c, sol_c)
+    grids, sol, change, base = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info,
+                                     edge=False)
     # -- 3. a patch whose centre lies where the rail is inclined differently from its tangent plane (a yawed
-    #       flange: the patch runs down the flange) is solved again in the plane at its centre
+    #       flange: the patch runs down the flange) is solved again in the plane at its centre (decided at the
+    #       ``cells`` rule: the pressure centre does not need the lateral refinement of step 4)
     for _ in range(2):
         if not _recentre(groups, live, grids, sol.pressures, wheel, section, geom):
             break
@@ -286,8 +296,15 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         live = [live[j] for j in keep]
         if not live:
             return PoseSolution([], pose_c, info=info)
+        fine_in = (list(live), grids_c, _Sol(pres_c))
         grids, sol, change, base = _fine(geom, groups, live, grids_c, _Sol(pres_c), res, material, vload, solver_kw,
-                                         info)
+                                         info, edge=False)
+    # -- 4. the lateral refinement of a sharp curvature, where the rule asks for it, from the solution at the
+    #       ``cells`` rule (with resolution doublings, again from the coarse solution: each level is refined)
+    if res.edge_cells and _edge_needed(geom, live, grids, sol.pressures, res, material.E_star):
+        done = (grids, sol) if res.max_refinements == 0 else None
+        grids, sol, change, base = _fine(geom, groups, *fine_in, res, material, vload, solver_kw, info, warm,
+                                         done=done)
     info["grid_cells"] = [g.shape for g in grids]
     info["converged"] = sol.converged
     alpha = sol.approach if load is not None else 0.0
@@ -313,17 +330,23 @@ class _Sol:
         self.pressures = pressures
 
 
-def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info):
+def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info, warm=None,
+          edge=True, done=None):
     """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one;
     at ``cells`` and above, a level is solved again with finer lateral cells while the sharp-curvature rule
-    (:mod:`.resolution`) asks for them. Returns ``(grids, solution, area change, base)``, ``base`` the
-    ``(grids, solution)`` of the last level before that refinement (None without one)."""
+    (:mod:`.resolution`) asks for them (the first such pass sized from ``warm`` and started from its pressure
+    where it has a refined grid for the group: :func:`_warm_refinement`). Returns ``(grids, solution, area
+    change, base)``, ``base`` the ``(grids, solution)`` of the last level before that refinement (None without
+    one). ``edge=False`` leaves the refinement out; ``done``, the ``(grids, solution)`` this function returned
+    with ``edge=False`` and ``max_refinements = 0``, is the ``cells`` level's first solve (not solved again)."""
     boxes = {k: grids_c[k].box(sol_c.pressures[k] > 0) for k in live}
     margins = {k: (grids_c[k].dx, grids_c[k].ds) for k in live}
     src = ([grids_c[k] for k in live], [sol_c.pressures[k] for k in live])
     cells = res.cells
     levels = ([cells // 2] if cells // 2 >= 2 * res.coarse_cells // 3 else []) + [cells * 2**i for i in
                                                                                 range(res.max_refinements + 1)]
+    if done is not None:
+        levels = [cells]
     caps: dict = {}
     prev_area = None
     change = float("nan")
@@ -332,15 +355,18 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
         # the intermediate level only starts the next one: a looser tolerance
         level_tol = res.tol if n >= cells else max(res.tol, 1e-6)
         for attempt in range(EDGE_PASSES + 1):
-            grids, sol = _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload, solver_kw,
-                                      level_tol, info)
+            if attempt == 0 and done is not None:
+                grids, sol = done
+            else:
+                grids, sol = _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload,
+                                          solver_kw, level_tol, info)
             src = (grids, sol.pressures)
             for j, k in enumerate(live):
                 mask = sol.pressures[j] > 0
                 if mask.any():
                     boxes[k] = grids[j].box(mask)
                     margins[k] = (2 * grids[j].dx, 2 * grids[j].ds)
-            if n < cells or not res.edge_cells:
+            if n < cells or not res.edge_cells or not edge:
                 break
             finer, capped = edge_caps(geom, live, grids, sol.pressures, boxes, n, material.E_star, res.edge_cells)
             if capped or (finer and attempt == EDGE_PASSES):
@@ -349,6 +375,9 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
                 break
             if attempt == 0:
                 base = (grids, sol)
+                if warm is not None and n == cells:
+                    src = _warm_refinement(geom, live, grids, sol.pressures, boxes, n, finer, warm, material.E_star,
+                                           res.edge_cells)
             caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
         fine = (grids, sol)
@@ -361,6 +390,48 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
         prev_area = area
     grids, sol = fine
     return grids, sol, change, base
+
+
+def _edge_needed(geom, live, grids, pressures, res: "_Resolution", E_star) -> bool:
+    """Whether the sharp-curvature rule (:func:`~.resolution.edge_caps`) asks for finer lateral cells on a
+    solution at the ``cells`` rule."""
+    boxes = {k: g.box(p > 0) if p.any() else ((g.x[0], g.x[-1]), (g.s[0], g.s[-1]))
+             for k, g, p in zip(live, grids, pressures)}
+    finer, _ = edge_caps(geom, live, grids, pressures, boxes, res.cells, E_star, res.edge_cells)
+    return bool(finer)
+
+
+def _warm_refinement(geom, live, grids, pressures, boxes, n, finer, warm, E_star, edge_cells):
+    """Lateral cell sizes (updating ``finer`` in place) and start pressures of the first refinement pass from a
+    neighbouring solution ``warm``: for each group of ``finer`` whose plane and lateral span match a refined grid
+    of ``warm`` (within 0.05 rad and overlapping), the cell :func:`~.resolution.edge_cell_size` gives on
+    ``warm``'s pressure under this pose's curvature (no finer than the :data:`~.resolution.EDGE_MAX_CELLS`
+    floor), and ``warm``'s pressure carried over in rail coordinates ``(x, u_r)``. Returns the ``src`` of the
+    pass: ``(grids, pressures)`` pairs to interpolate from, per group."""
+    from types import SimpleNamespace
+    src_g, src_p = list(grids), list(pressures)
+    for j, k in enumerate(live):
+        if k not in finer:
+            continue
+        g = grids[j]
+        u_lo, u_hi = float(np.min(g.u)), float(np.max(g.u))
+        match = None
+        for gw, pw in zip(warm.grids, warm.pressures):
+            refined = gw.ds < 0.98 * g.ds and pw.any()
+            if refined and abs(gw.gamma - g.gamma) <= 0.05 and gw.u.min() <= u_hi and gw.u.max() >= u_lo:
+                match = (gw, pw)
+                break
+        if match is None:
+            continue
+        gw, pw = match
+        need = edge_cell_size(geom, gw, pw, E_star, edge_cells)
+        floor = (boxes[k][1][1] - boxes[k][1][0]) / max(EDGE_MAX_CELLS, n)
+        if math.isfinite(need):
+            finer[k] = min(max(need, floor), g.ds)
+        # warm's cells in this group's tangent-plane coordinate s (u_r = u0 + s cos(gamma))
+        src_g[j] = SimpleNamespace(s=(gw.u - g.u0) / g.cos, x=gw.x)
+        src_p[j] = pw
+    return src_g, src_p
 
 
 def _locate(ig, wheel, section, pose, vertical, material, load, vload, depth_hint, coarse_cells, du, solver_kw,

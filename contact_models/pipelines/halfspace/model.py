@@ -13,7 +13,8 @@ for the normal problem, a fraction of a second to a few seconds with the creep f
 * :meth:`HalfspaceModel.solve_vertical_load`: the wheel height that carries a vertical load,
   solved by the half-space solver itself (one solve at the prescribed load, no outer iteration);
   :func:`contact_models.sweep.solve_wheel` uses it. The previous call's approach sizes the next
-  solve's first grid (neighbouring shifts of a sweep).
+  solve's first grid, and its solution sizes and starts the next one's lateral refinement of a sharp
+  curvature (neighbouring shifts of a sweep: ``solve_pose(..., warm=...)``).
 
 Resolution: ``cells`` cells across each patch, and finer lateral cells where a patch carries load over a
 much sharper curvature (Run 2's gauge corner: :mod:`contact_models.normal.halfspace.resolution`).
@@ -95,15 +96,18 @@ class HalfspaceModel(ContactModel):
 
     def _prepare(self) -> None:
         self._depth_hint = None
+        self._warm = None
 
     def _solve(self, pose: WheelRailPose, vertical_load: float | None = None):
         from ...normal.halfspace import solve_pose
         section = self.rail.section(pose.s)
         sol = solve_pose(self.wheel, section, pose, self.material, vertical_load=vertical_load, cells=self.cells,
                          refine_tol=self.refine_tol, max_refinements=self.max_refinements,
-                         depth_hint=self._depth_hint if vertical_load is not None else None)
+                         depth_hint=self._depth_hint if vertical_load is not None else None,
+                         warm=self._warm if vertical_load is not None else None)
         if vertical_load is not None and sol.patches:
             self._depth_hint = max(p.approach for p in sol.patches)
+            self._warm = sol
         return section, sol
 
     def _evaluate(self, pose: WheelRailPose) -> ContactResult:
