@@ -116,6 +116,33 @@ def test_solve_separation_approach_controlled_inverts_force_control():
         solve_separation(h, dx, dy, normal_force=1.0, approach=1e-6)
 
 
+@pytest.mark.parametrize("bumps", [1, 2])
+def test_solution_meets_the_contact_conditions_by_direct_summation(bumps):
+    """The CG's displacements are updated without a fresh FFT while the contact set holds (K (p - tau t) =
+    K p - tau K t). Checked against the Boussinesq sum done directly (convolve2d of the influence coefficients, no
+    FFT, no update): the gap closes on the contact cells and nowhere penetrates, to 1e-8 of the approach (the
+    stopping tolerance 1e-9 on the pressure change, times the operator's condition on this grid, ~10). Two bumps:
+    two patches whose edges move while the contact set is found (cut and reactivated elements)."""
+    from scipy.signal import convolve2d
+    n = 40
+    h, dx, dy = hertz_grid(n)
+    if bumps == 2:                     # two bumps 5 mm apart, one 2 um higher: two patches (5.7 and 4.3 kN)
+        x, y = (np.arange(n) - n / 2 + 0.5) * dx, (np.arange(n) - n / 2 + 0.5) * dy
+        h = np.minimum(A * (x[None, :] + 0.0025) ** 2 + B * y[:, None] ** 2,
+                       A * (x[None, :] - 0.0025) ** 2 + B * y[:, None] ** 2 + 2e-6)
+    sol = solve_normal([Block(h, dx, dy)], MAT.E_star, load=10e3, tol=1e-9)
+    assert sol.converged
+    p = sol.pressures[0]
+    K = normal_coefficients(n, n, dx, dy, MAT.E_star)
+    g = h + convolve2d(p, K)[n - 1:2 * n - 1, n - 1:2 * n - 1] - sol.approach
+    m = p > 0
+    assert np.abs(g[m]).max() < 1e-8 * sol.approach
+    assert g[~m].min() > -1e-8 * sol.approach
+    assert p.sum() * dx * dy == pytest.approx(10e3, rel=1e-12)
+    from scipy import ndimage
+    assert ndimage.label(m)[1] == bumps
+
+
 def test_area_converges_with_grid_refinement():
     exact = math.pi * HZ.a * HZ.b
     errs = []

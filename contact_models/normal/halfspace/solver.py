@@ -198,8 +198,10 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
     alpha = float(approach) if approach is not None else 0.0
     converged = False
     it = 0
+    u = None
     for it in range(1, maxiter + 1):
-        u = [bl.op.apply(q) for bl, q in zip(blocks, p)]
+        if u is None:
+            u = [bl.op.apply(q) for bl, q in zip(blocks, p)]
         g = [h + ui for h, ui in zip(hs, u)]
         Ic = [q > 0 for q in p]
         if not any(m.any() for m in Ic):
@@ -213,7 +215,8 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         beta = delta * G / G_old if G_old > 0 else 0.0
         t = [np.where(m, gi + beta * ti, 0.0) for gi, ti, m in zip(g, t, Ic)]
         G_old = G
-        r = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
+        Kt = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
+        r = Kt
         if load is not None:
             num = sum(bl.cell * l * float(ri[m].sum()) for bl, l, ri, m in zip(blocks, lw, r, Ic))
             rbar = num / den
@@ -224,16 +227,24 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
             break
         tau = _dot(blocks, g, t, Ic) / rt
         p_old = p
-        p = [np.maximum(q - tau * ti, 0.0) for q, ti in zip(p, t)]
+        step = [q - tau * ti for q, ti in zip(p, t)]
+        # K p of the new pressures: K (p - tau t) = u - tau K t while no element is cut to zero or reactivated
+        # (the contact set holds, most of the iterations once it is found); otherwise applied afresh
+        clipped = any(bool((q < 0).any()) for q in step)
+        p = [np.maximum(q, 0.0) for q in step]
         overlap = [(q <= 0) & (gi < 0) for q, gi in zip(p, g)]
         if any(o.any() for o in overlap):
             p = [np.where(o, q - tau * gi, q) for q, gi, o in zip(p, g, overlap)]
             delta = 0.0
+            u = None
         else:
             delta = 1.0
+            u = None if clipped else [ui - tau * ki for ui, ki in zip(u, Kt)]
         if load is not None:
             P = sum(bl.cell * l * float(q.sum()) for bl, l, q in zip(blocks, lw, p))
             p = [q * (load / P) for q in p]
+            if u is not None:
+                u = [ui * (load / P) for ui in u]
         tot = sum(bl.cell * float(q.sum()) for bl, q in zip(blocks, p))
         change = sum(bl.cell * float(np.abs(q - qo).sum()) for bl, q, qo in zip(blocks, p, p_old))
         if tot > 0 and change <= tol * tot:
