@@ -249,3 +249,38 @@ def test_creep_on_a_sharp_edge_patch_is_solved_on_the_base_grid():
     muN = MAT.mu * N
     assert abs(c.Fx - f.Fx) < 0.017 * muN and abs(c.Fy - f.Fy) < 0.017 * muN
     assert 0 < c.adhesion_area < c.patch.area
+
+
+@pytest.mark.parametrize("run", ["run1", "run2"])
+def test_tractions_warm_started_from_the_neighbouring_shift_equal_a_cold_solve(run):
+    """A sweep's tangential problem starts from the previous shift's tractions carried over in rail coordinates
+    (``warm_tractions``): at 0.5 mm from shift 0 on Run 1's tread and Run 2's tread cut at the gauge corner (the
+    base grid), creepages (1e-3, -5e-4, 0.3 1/m) with partial slip, the forces, spin moment and adhesion area of a
+    cold solve on the same normal solution within the solver's tolerance: 1e-6 of the largest bound per element,
+    so 1e-6 of mu N on the forces (and their moment), the adhesion area the same cells. The warm start saves Newton
+    steps (fewer than the cold solve's)."""
+    pytest.importorskip("scenarios.loader")
+    from contact_models.normal.halfspace import solve_pose
+    from contact_models.pipelines.halfspace.creep import rolling_on_solution, tangential_solution, warm_tractions
+    from scenarios.sweep_setup import track_setup
+    st = track_setup(run)
+    sec = st.rail_left.section(st.s)
+    off = 0.5 * (st.wheel_distance - st.rail_distance)
+    R0 = st.wheel.nominal_radius
+    creep = (1e-3, -5e-4, 0.3)
+    prev = None
+    for y in (0.0, 0.0005):
+        pose = WheelRailPose(lateral=off + y, speed=st.speed, spin=st.speed / R0, radius=R0, side="left")
+        sol = solve_pose(st.wheel, sec, pose, st.material, vertical_load=54.5e3)
+        cold, cs = rolling_on_solution(sol, creep, st.material)
+        if prev is not None:
+            warm, ws = rolling_on_solution(sol, creep, st.material, initial=warm_tractions(sol, prev))
+            assert sum(s.n_newton for s in ws) < sum(s.n_newton for s in cs)
+            for c, w in zip(cold, warm):
+                muN = st.material.mu * c.patch.normal_force
+                assert 0.2 < abs(c.Fx) / muN < 0.9 and 0.1 < c.adhesion_area / c.patch.area < 0.9   # partial slip
+                for a, b in ((w.Fx, c.Fx), (w.Fy, c.Fy)):
+                    assert a == pytest.approx(b, abs=1e-6 * muN)
+                assert w.Mz == pytest.approx(c.Mz, abs=1e-6 * muN * c.patch.b)
+                assert w.adhesion_area == pytest.approx(c.adhesion_area, abs=c.patch.dx * c.patch.ds)
+        prev = (tangential_solution(sol), [(s.px, s.py) for s in cs])

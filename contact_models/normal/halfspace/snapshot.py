@@ -36,7 +36,8 @@ from .geometry import MAX_TILT, GroupGrid, PoseGeometry, group_regions, overlap_
 from .resolution import EDGE_CELLS, EDGE_MAX_CELLS, EDGE_PASSES, edge_caps, edge_cell_size
 from .solver import Block, solve_normal
 
-__all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError"]
+__all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError", "matching_grid",
+           "carry_over"]
 
 
 class HalfspaceError(RuntimeError):
@@ -173,12 +174,41 @@ def _hertz_approach_estimate(grp, wheel: WheelProfile, rail: Profile, N: float, 
     return hertz_contact(A, B, N, material).delta
 
 
-def _interp_onto(grid_from: GroupGrid, p, grid_to: GroupGrid):
-    """Bilinear interpolation of a pressure field between two grids of one group (0 outside)."""
+def _interp(grid_from, field, grid_to):
+    """Bilinear interpolation of a field between two grids of one group (``grid_from``: anything with the cell
+    centres ``s`` and ``x`` in ``grid_to``'s frame; 0 outside)."""
     from scipy.interpolate import RegularGridInterpolator
-    f = RegularGridInterpolator((grid_from.s, grid_from.x), p, bounds_error=False, fill_value=0.0)
+    f = RegularGridInterpolator((grid_from.s, grid_from.x), field, bounds_error=False, fill_value=0.0)
     S, X = np.meshgrid(grid_to.s, grid_to.x, indexing="ij")
-    return np.maximum(f((S, X)), 0.0)
+    return f((S, X))
+
+
+def _interp_onto(grid_from, p, grid_to: GroupGrid):
+    """A pressure field interpolated between two grids of one group (:func:`_interp`, cut at 0)."""
+    return np.maximum(_interp(grid_from, p, grid_to), 0.0)
+
+
+def _in_frame(grid_from: GroupGrid, grid_to: GroupGrid):
+    """``grid_from``'s cell centres in ``grid_to``'s tangent-plane coordinate s (``u_r = u0 + s cos(gamma)``), for
+    :func:`_interp` between grids of two neighbouring poses (the x of both from the wheel centre)."""
+    from types import SimpleNamespace
+    return SimpleNamespace(s=(grid_from.u - grid_to.u0) / grid_to.cos, x=grid_from.x)
+
+
+def matching_grid(grids, g: GroupGrid) -> int | None:
+    """Index of the grid among a neighbouring pose's ``grids`` that holds ``g``'s contact (tangent planes within
+    0.05 rad, lateral spans on the rail overlapping), or None."""
+    u_lo, u_hi = float(np.min(g.u)), float(np.max(g.u))
+    for i, gw in enumerate(grids):
+        if abs(gw.gamma - g.gamma) <= 0.05 and float(np.min(gw.u)) <= u_hi and float(np.max(gw.u)) >= u_lo:
+            return i
+    return None
+
+
+def carry_over(grid_from: GroupGrid, field, grid_to: GroupGrid) -> np.ndarray:
+    """A field on a neighbouring pose's grid (a warm start) interpolated onto ``grid_to`` in rail coordinates
+    ``(x, u_r)`` (0 outside ``grid_from``)."""
+    return _interp(_in_frame(grid_from, grid_to), field, grid_to)
 
 
 def _blocks(grids, vertical_load: bool):
@@ -408,28 +438,20 @@ def _warm_refinement(geom, live, grids, pressures, boxes, n, finer, warm, E_star
     ``warm``'s pressure under this pose's curvature (no finer than the :data:`~.resolution.EDGE_MAX_CELLS`
     floor), and ``warm``'s pressure carried over in rail coordinates ``(x, u_r)``. Returns the ``src`` of the
     pass: ``(grids, pressures)`` pairs to interpolate from, per group."""
-    from types import SimpleNamespace
     src_g, src_p = list(grids), list(pressures)
     for j, k in enumerate(live):
         if k not in finer:
             continue
         g = grids[j]
-        u_lo, u_hi = float(np.min(g.u)), float(np.max(g.u))
-        match = None
-        for gw, pw in zip(warm.grids, warm.pressures):
-            refined = gw.ds < 0.98 * g.ds and pw.any()
-            if refined and abs(gw.gamma - g.gamma) <= 0.05 and gw.u.min() <= u_hi and gw.u.max() >= u_lo:
-                match = (gw, pw)
-                break
-        if match is None:
+        i = matching_grid(warm.grids, g)
+        if i is None or not (warm.grids[i].ds < 0.98 * g.ds and warm.pressures[i].any()):
             continue
-        gw, pw = match
+        gw, pw = warm.grids[i], warm.pressures[i]
         need = edge_cell_size(geom, gw, pw, E_star, edge_cells)
         floor = (boxes[k][1][1] - boxes[k][1][0]) / max(EDGE_MAX_CELLS, n)
         if math.isfinite(need):
             finer[k] = min(max(need, floor), g.ds)
-        # warm's cells in this group's tangent-plane coordinate s (u_r = u0 + s cos(gamma))
-        src_g[j] = SimpleNamespace(s=(gw.u - g.u0) / g.cos, x=gw.x)
+        src_g[j] = _in_frame(gw, g)
         src_p[j] = pw
     return src_g, src_p
 

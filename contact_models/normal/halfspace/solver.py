@@ -119,7 +119,7 @@ def _approach_estimate(blocks, E_star: float, load: float) -> float:
 
 
 def _dot(blocks, a, b, mask):
-    return sum(bl.cell * float(np.sum(x[m] * y[m])) for bl, x, y, m in zip(blocks, a, b, mask))
+    return sum(bl.cell * float(np.sum(x * y, where=m)) for bl, x, y, m in zip(blocks, a, b, mask))
 
 
 def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: float | None = None,
@@ -207,7 +207,7 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         if not any(m.any() for m in Ic):
             break
         if load is not None:
-            num = sum(bl.cell * l * float(gi[m].sum()) for bl, l, gi, m in zip(blocks, lw, g, Ic))
+            num = sum(bl.cell * l * float(np.sum(gi, where=m)) for bl, l, gi, m in zip(blocks, lw, g, Ic))
             den = sum(bl.cell * l * ci * float(np.count_nonzero(m)) for bl, l, ci, m in zip(blocks, lw, c, Ic))
             alpha = num / den
         g = [gi - alpha * ci for gi, ci in zip(g, c)]
@@ -218,7 +218,7 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         Kt = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
         r = Kt
         if load is not None:
-            num = sum(bl.cell * l * float(ri[m].sum()) for bl, l, ri, m in zip(blocks, lw, r, Ic))
+            num = sum(bl.cell * l * float(np.sum(ri, where=m)) for bl, l, ri, m in zip(blocks, lw, r, Ic))
             rbar = num / den
             r = [ri - rbar * ci for ri, ci in zip(r, c)]
         rt = _dot(blocks, r, t, Ic)

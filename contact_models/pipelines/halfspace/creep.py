@@ -39,6 +39,7 @@ from ...tangential.exact_rolling import solve_steady_rolling
 from ...types import Material, WheelRailPose
 
 __all__ = ["CreepPatch", "CreepResult", "RollingContact", "halfspace_creep", "rolling_on_solution",
+           "tangential_solution", "warm_tractions",
            "pose_creepages"]
 
 
@@ -157,6 +158,30 @@ class CreepResult:
         return float(sum(p.slip_area for p in self.patches))
 
 
+def tangential_solution(normal: PoseSolution) -> PoseSolution:
+    """The normal solution whose grids the tangential problem is solved on: ``normal.base`` where the lateral
+    refinement of a sharp curvature made one with the same patches (:func:`rolling_on_solution`), else ``normal``."""
+    if normal.base is not None and len(normal.base.patches) == len(normal.patches):
+        return normal.base
+    return normal
+
+
+def warm_tractions(normal: PoseSolution, previous) -> list | None:
+    """Starting tractions per grid of :func:`tangential_solution` ``(normal)`` from a neighbouring pose's
+    ``previous = (PoseSolution, [(px, py) per grid])`` (the previous shift of a sweep), carried over in rail
+    coordinates onto the grid holding the same contact (:func:`~contact_models.normal.halfspace.snapshot.
+    matching_grid`; None where none does)."""
+    from ...normal.halfspace.snapshot import carry_over, matching_grid
+    if previous is None:
+        return None
+    prev, tractions = previous
+    out = []
+    for g in tangential_solution(normal).grids:
+        i = matching_grid(prev.grids, g)
+        out.append(None if i is None else tuple(carry_over(prev.grids[i], t, g) for t in tractions[i]))
+    return out
+
+
 def rolling_on_solution(normal: PoseSolution, creepages, material: Material, *, mu: float | None = None,
                         tol: float = 1e-6, initial=None) -> tuple[list, list]:
     """Exact steady rolling on every grid of a normal solution.
@@ -172,7 +197,8 @@ def rolling_on_solution(normal: PoseSolution, creepages, material: Material, *, 
     tol : float
         Tolerance of the tangential solver.
     initial : list of tuple, optional
-        Starting tractions per grid (the second return value of an earlier call on the same solution).
+        Starting tractions per grid (the second return value of an earlier call on the same solution, or
+        :func:`warm_tractions` from a neighbouring pose's); an entry may be None.
 
     Returns
     -------
@@ -190,9 +216,8 @@ def rolling_on_solution(normal: PoseSolution, creepages, material: Material, *, 
         creepages = [tuple(float(c) for c in creepages)] * len(pats)
     if len(creepages) != len(pats):
         raise ValueError(f"rolling_on_solution: {len(creepages)} creepage triples for {len(pats)} patches")
-    if normal.base is not None and len(normal.base.patches) == len(pats):
-        normal = normal.base
-        pats = normal.patches
+    normal = tangential_solution(normal)
+    pats = normal.patches
     mu = material.mu if mu is None else float(mu)
     out: list = [None] * len(pats)
     sols = []

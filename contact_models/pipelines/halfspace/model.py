@@ -97,6 +97,7 @@ class HalfspaceModel(ContactModel):
     def _prepare(self) -> None:
         self._depth_hint = None
         self._warm = None
+        self._warm_creep = None
 
     def _solve(self, pose: WheelRailPose, vertical_load: float | None = None):
         from ...normal.halfspace import solve_pose
@@ -126,7 +127,7 @@ class HalfspaceModel(ContactModel):
         pose.validate()
         section, sol = self._solve(pose, vertical_load=load)
         final = dataclasses.replace(pose, vertical=sol.pose.vertical)
-        return final, self._result(final, section, sol)
+        return final, self._result(final, section, sol, warm=True)
 
     def rolling_contact(self, pose: WheelRailPose, load: float):
         """The normal solution at the wheel height that carries ``load`` [N], kept for creep curves.
@@ -143,14 +144,19 @@ class HalfspaceModel(ContactModel):
         section, sol = self._solve(pose, vertical_load=load)
         return section, RollingContact(sol, self.material)
 
-    def _result(self, pose: WheelRailPose, section, sol) -> ContactResult:
-        from .creep import pose_creepages, rolling_on_solution
+    def _result(self, pose: WheelRailPose, section, sol, warm: bool = False) -> ContactResult:
+        """The result of a solved pose; ``warm``: the tangential problem starts from the previous warm call's
+        tractions (the previous shift of a sweep, :func:`.creep.warm_tractions`)."""
+        from .creep import pose_creepages, rolling_on_solution, tangential_solution, warm_tractions
         refs = sol.patches
         triples = pose_creepages(pose, section, refs)
         creep = None
         info = {"n_patches": len(refs), "iterations": sol.info.get("iterations", 0)}
         if self.creep and refs:
-            creep, rsols = rolling_on_solution(sol, triples, self.material)
+            start = warm_tractions(sol, self._warm_creep) if warm else None
+            creep, rsols = rolling_on_solution(sol, triples, self.material, initial=start)
+            if warm:
+                self._warm_creep = (tangential_solution(sol), [(r.px, r.py) for r in rsols])
             info["adhesion_area"] = [c.adhesion_area for c in creep]
             info["tangential_newton"] = sum(r.n_newton for r in rsols)
             info["tangential_converged"] = all(r.converged for r in rsols)
