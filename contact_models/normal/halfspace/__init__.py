@@ -11,6 +11,9 @@ boundary-element grid of piecewise-constant pressures.
 * :mod:`.geometry`: the wheel-rail separation of a pose and the tangent-plane grids;
 * :mod:`.snapshot`: the solve of a pose (coarse locating solve, one fine grid per group sized
   from it), its patches (:class:`ReferencePatch`) and the wheel position that carries the load.
+* :mod:`.resolution`: the lateral refinement of a sharp curvature under a patch (Run 2's gauge
+  corner), sized from a neighbouring pose's solution in a sweep; :mod:`.transfer`: fields carried
+  between grids (levels of one solve; warm starts from a neighbouring pose).
 
 Boundary conventions: ``h`` is the undeformed separation [m] (positive = open gap), the pressure
 is positive compressive [Pa], ``E* = E / (2 (1 - nu^2))`` is the contact modulus of the two

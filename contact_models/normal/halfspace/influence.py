@@ -146,8 +146,7 @@ class InfluenceOperator:
     def _inv(self, V):
         # pruned: only the first nx columns (and ny rows) of the result are needed
         ny, nx = self.shape
-        My, Mx = self.fft_shape
-        return sfft.irfft(sfft.ifft(V, axis=1)[:, :nx], n=My, axis=0)[:ny]
+        return sfft.irfft(sfft.ifft(V, axis=1)[:, :nx], n=self.fft_shape[0], axis=0)[:ny]
 
     def apply(self, v, k: int = 0) -> np.ndarray:
         """``K_k v`` on the grid (v: (ny, nx) tractions [Pa]) [m]."""

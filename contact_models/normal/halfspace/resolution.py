@@ -30,7 +30,9 @@ import math
 
 import numpy as np
 
-__all__ = ["EDGE_CELLS", "EDGE_MAX_CELLS", "EDGE_STEP", "EDGE_PASSES", "edge_cell_size", "edge_caps"]
+from .transfer import in_frame, matching_grid
+
+__all__ = ["EDGE_CELLS", "EDGE_MAX_CELLS", "EDGE_STEP", "EDGE_PASSES", "edge_cell_size", "edge_caps", "warm_caps"]
 
 #: Lateral cells across the local contact width of the sharpest curvature under a patch.
 EDGE_CELLS = 6
@@ -84,3 +86,28 @@ def edge_caps(geom, live, grids, pressures, boxes, n: int, E_star: float, edge_c
         if need < 0.98 * grids[j].ds:
             finer[k] = max(need, grids[j].ds / EDGE_STEP)
     return finer, capped
+
+
+def warm_caps(geom, live, grids, pressures, boxes, n, finer, warm, E_star, edge_cells):
+    """Lateral cell sizes (updating ``finer`` in place) and start pressures of the first refinement pass from a
+    neighbouring solution ``warm``: for each group of ``finer`` whose plane and lateral span match a refined grid
+    of ``warm`` (within 0.05 rad and overlapping), the cell :func:`edge_cell_size` gives on
+    ``warm``'s pressure under this pose's curvature (no finer than the :data:`EDGE_MAX_CELLS`
+    floor), and ``warm``'s pressure carried over in rail coordinates ``(x, u_r)``. Returns the ``src`` of the
+    pass: ``(grids, pressures)`` pairs to interpolate from, per group."""
+    src_g, src_p = list(grids), list(pressures)
+    for j, k in enumerate(live):
+        if k not in finer:
+            continue
+        g = grids[j]
+        i = matching_grid(warm.grids, g)
+        if i is None or not (warm.grids[i].ds < 0.98 * g.ds and warm.pressures[i].any()):
+            continue
+        gw, pw = warm.grids[i], warm.pressures[i]
+        need = edge_cell_size(geom, gw, pw, E_star, edge_cells)
+        floor = (boxes[k][1][1] - boxes[k][1][0]) / max(EDGE_MAX_CELLS, n)
+        if math.isfinite(need):
+            finer[k] = min(max(need, floor), g.ds)
+        src_g[j] = in_frame(gw, g)
+        src_p[j] = pw
+    return src_g, src_p

@@ -12,7 +12,10 @@ One solve per pose, at the prescribed load directly (:func:`solve_pose`):
    ``cells`` cells each way;
 4. where the patch carries load over a lateral curvature much sharper than itself (Run 2's gauge
    corner), finer lateral cells until ``edge_cells`` span the local contact width of that curvature
-   (:mod:`.resolution`: the peak pressure within 1.4 %);
+   (:mod:`.resolution`: the peak pressure within 1.4 %), from the solution at the ``cells`` rule (which
+   also decides the tangent planes, 3.): halving the lateral cell per pass, or, given a neighbouring
+   pose's solution (``warm``: the previous shift of a sweep), sized at once from its pressure and started
+   from it (one pass instead of three on Run 2);
 5. optionally ``max_refinements`` doublings of ``cells`` while the area changes by more than
    ``refine_tol`` (a convergence check; the sizing makes it unnecessary in production).
 
@@ -33,11 +36,11 @@ import numpy as np
 from ...geometry.profiles import Profile, RailSurface, WheelProfile
 from ...types import Material, PoseError, WheelRailPose
 from .geometry import MAX_TILT, GroupGrid, PoseGeometry, group_regions, overlap_window
-from .resolution import EDGE_CELLS, EDGE_MAX_CELLS, EDGE_PASSES, edge_caps, edge_cell_size
+from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps, warm_caps
 from .solver import Block, solve_normal
+from .transfer import interp_onto
 
-__all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError", "matching_grid",
-           "carry_over"]
+__all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError"]
 
 
 class HalfspaceError(RuntimeError):
@@ -172,43 +175,6 @@ def _hertz_approach_estimate(grp, wheel: WheelProfile, rail: Profile, N: float, 
     A = math.cos(r.contact_angle) / (2.0 * r.rolling_radius)
     B = max(0.5 * (float(wheel.curvature_at(r.u_wheel)) - float(rail.curvature_at(r.u_rail))), 0.05)
     return hertz_contact(A, B, N, material).delta
-
-
-def _interp(grid_from, field, grid_to):
-    """Bilinear interpolation of a field between two grids of one group (``grid_from``: anything with the cell
-    centres ``s`` and ``x`` in ``grid_to``'s frame; 0 outside)."""
-    from scipy.interpolate import RegularGridInterpolator
-    f = RegularGridInterpolator((grid_from.s, grid_from.x), field, bounds_error=False, fill_value=0.0)
-    S, X = np.meshgrid(grid_to.s, grid_to.x, indexing="ij")
-    return f((S, X))
-
-
-def _interp_onto(grid_from, p, grid_to: GroupGrid):
-    """A pressure field interpolated between two grids of one group (:func:`_interp`, cut at 0)."""
-    return np.maximum(_interp(grid_from, p, grid_to), 0.0)
-
-
-def _in_frame(grid_from: GroupGrid, grid_to: GroupGrid):
-    """``grid_from``'s cell centres in ``grid_to``'s tangent-plane coordinate s (``u_r = u0 + s cos(gamma)``), for
-    :func:`_interp` between grids of two neighbouring poses (the x of both from the wheel centre)."""
-    from types import SimpleNamespace
-    return SimpleNamespace(s=(grid_from.u - grid_to.u0) / grid_to.cos, x=grid_from.x)
-
-
-def matching_grid(grids, g: GroupGrid) -> int | None:
-    """Index of the grid among a neighbouring pose's ``grids`` that holds ``g``'s contact (tangent planes within
-    0.05 rad, lateral spans on the rail overlapping), or None."""
-    u_lo, u_hi = float(np.min(g.u)), float(np.max(g.u))
-    for i, gw in enumerate(grids):
-        if abs(gw.gamma - g.gamma) <= 0.05 and float(np.min(gw.u)) <= u_hi and float(np.max(gw.u)) >= u_lo:
-            return i
-    return None
-
-
-def carry_over(grid_from: GroupGrid, field, grid_to: GroupGrid) -> np.ndarray:
-    """A field on a neighbouring pose's grid (a warm start) interpolated onto ``grid_to`` in rail coordinates
-    ``(x, u_r)`` (0 outside ``grid_from``)."""
-    return _interp(_in_frame(grid_from, grid_to), field, grid_to)
 
 
 def _blocks(grids, vertical_load: bool):
@@ -406,7 +372,7 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
             if attempt == 0:
                 base = (grids, sol)
                 if warm is not None and n == cells:
-                    src = _warm_refinement(geom, live, grids, sol.pressures, boxes, n, finer, warm, material.E_star,
+                    src = warm_caps(geom, live, grids, sol.pressures, boxes, n, finer, warm, material.E_star,
                                            res.edge_cells)
             caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
@@ -429,31 +395,6 @@ def _edge_needed(geom, live, grids, pressures, res: "_Resolution", E_star) -> bo
              for k, g, p in zip(live, grids, pressures)}
     finer, _ = edge_caps(geom, live, grids, pressures, boxes, res.cells, E_star, res.edge_cells)
     return bool(finer)
-
-
-def _warm_refinement(geom, live, grids, pressures, boxes, n, finer, warm, E_star, edge_cells):
-    """Lateral cell sizes (updating ``finer`` in place) and start pressures of the first refinement pass from a
-    neighbouring solution ``warm``: for each group of ``finer`` whose plane and lateral span match a refined grid
-    of ``warm`` (within 0.05 rad and overlapping), the cell :func:`~.resolution.edge_cell_size` gives on
-    ``warm``'s pressure under this pose's curvature (no finer than the :data:`~.resolution.EDGE_MAX_CELLS`
-    floor), and ``warm``'s pressure carried over in rail coordinates ``(x, u_r)``. Returns the ``src`` of the
-    pass: ``(grids, pressures)`` pairs to interpolate from, per group."""
-    src_g, src_p = list(grids), list(pressures)
-    for j, k in enumerate(live):
-        if k not in finer:
-            continue
-        g = grids[j]
-        i = matching_grid(warm.grids, g)
-        if i is None or not (warm.grids[i].ds < 0.98 * g.ds and warm.pressures[i].any()):
-            continue
-        gw, pw = warm.grids[i], warm.pressures[i]
-        need = edge_cell_size(geom, gw, pw, E_star, edge_cells)
-        floor = (boxes[k][1][1] - boxes[k][1][0]) / max(EDGE_MAX_CELLS, n)
-        if math.isfinite(need):
-            finer[k] = min(max(need, floor), g.ds)
-        src_g[j] = _in_frame(gw, g)
-        src_p[j] = pw
-    return src_g, src_p
 
 
 def _locate(ig, wheel, section, pose, vertical, material, load, vload, depth_hint, coarse_cells, du, solver_kw,
@@ -562,7 +503,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vlo
     ``src = (grids, pressures)``; enlarged while a patch reaches its grid's edge, re-sized once when it came
     out much smaller than its box."""
     grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
-    start = [_interp_onto(go, po, gn) for go, po, gn in zip(*src, grids)]
+    start = [interp_onto(go, po, gn) for go, po, gn in zip(*src, grids)]
     for attempt in range(5):
         sol = solve_normal(_blocks(grids, vload), material.E_star, **solver_kw, initial=start, tol=tol)
         info["iterations"] += sol.n_iterations
@@ -584,7 +525,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vlo
             return grids, sol
         old = (grids, sol.pressures)
         grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
-        start = [_interp_onto(go, po, gn) for go, po, gn in zip(*old, grids)]
+        start = [interp_onto(go, po, gn) for go, po, gn in zip(*old, grids)]
     raise HalfspaceError("half-space solve: the contact still reaches the fine grid's edge after enlarging it")
 
 

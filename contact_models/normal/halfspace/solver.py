@@ -221,16 +221,18 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
             num = sum(bl.cell * l * float(np.sum(ri, where=m)) for bl, l, ri, m in zip(blocks, lw, r, Ic))
             rbar = num / den
             r = [ri - rbar * ci for ri, ci in zip(r, c)]
-        rt = _dot(blocks, r, t, Ic)
+        # t is zero outside the contact set: its products need no mask (np.sum, not BLAS: its threads spin on a
+        # busy machine)
+        rt = sum(bl.cell * float(np.sum(ri * ti)) for bl, ri, ti in zip(blocks, r, t))
         if not rt > 0:
             converged = G == 0
             break
-        tau = _dot(blocks, g, t, Ic) / rt
+        tau = sum(bl.cell * float(np.sum(gi * ti)) for bl, gi, ti in zip(blocks, g, t)) / rt
         p_old = p
         step = [q - tau * ti for q, ti in zip(p, t)]
         # K p of the new pressures: K (p - tau t) = u - tau K t while no element is cut to zero or reactivated
         # (the contact set holds, most of the iterations once it is found); otherwise applied afresh
-        clipped = any(bool((q < 0).any()) for q in step)
+        clipped = any(float(q.min()) < 0 for q in step)
         p = [np.maximum(q, 0.0) for q in step]
         overlap = [(q <= 0) & (gi < 0) for q, gi in zip(p, g)]
         if any(o.any() for o in overlap):
@@ -240,12 +242,16 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         else:
             delta = 1.0
             u = None if clipped else [ui - tau * ki for ui, ki in zip(u, Kt)]
+        sums = [float(q.sum()) for q in p]
         if load is not None:
-            P = sum(bl.cell * l * float(q.sum()) for bl, l, q in zip(blocks, lw, p))
-            p = [q * (load / P) for q in p]
-            if u is not None:
-                u = [ui * (load / P) for ui in u]
-        tot = sum(bl.cell * float(q.sum()) for bl, q in zip(blocks, p))
+            P = sum(bl.cell * l * sq for bl, l, sq in zip(blocks, lw, sums))
+            f = load / P
+            for q in p:
+                q *= f                      # fresh arrays of this step (p_old keeps the previous ones)
+            for ui in u or ():
+                ui *= f
+            sums = [sq * f for sq in sums]
+        tot = sum(bl.cell * sq for bl, sq in zip(blocks, sums))
         change = sum(bl.cell * float(np.abs(q - qo).sum()) for bl, q, qo in zip(blocks, p, p_old))
         if tot > 0 and change <= tol * tot:
             converged = True

@@ -169,9 +169,9 @@ def tangential_solution(normal: PoseSolution) -> PoseSolution:
 def warm_tractions(normal: PoseSolution, previous) -> list | None:
     """Starting tractions per grid of :func:`tangential_solution` ``(normal)`` from a neighbouring pose's
     ``previous = (PoseSolution, [(px, py) per grid])`` (the previous shift of a sweep), carried over in rail
-    coordinates onto the grid holding the same contact (:func:`~contact_models.normal.halfspace.snapshot.
+    coordinates onto the grid holding the same contact (:func:`~contact_models.normal.halfspace.transfer.
     matching_grid`; None where none does)."""
-    from ...normal.halfspace.snapshot import carry_over, matching_grid
+    from ...normal.halfspace.transfer import carry_over, matching_grid
     if previous is None:
         return None
     prev, tractions = previous
