@@ -199,7 +199,8 @@ def solve_wheel(model: ContactModel, pose: WheelRailPose, load: float, xtol: flo
 
     A model that solves the vertical balance itself offers ``solve_vertical_load(pose, load) ->
     (pose, result)`` (the ``halfspace`` reference: one solve at the prescribed load instead of an
-    iteration over the wheel height); otherwise Brent's method on ``pose.vertical``.
+    iteration over the wheel height, warm-started from its previous call: :func:`static_sweep`'s
+    neighbouring shift); otherwise Brent's method on ``pose.vertical``.
     """
     from scipy.optimize import brentq
 

@@ -22,6 +22,11 @@ grids shifted by fractions of a cell): converged 13.51 GPa (+-0.01 at 2 um cells
 is about the patch's own and the ``cells`` rule is finer: the rule changes nothing there (Run 1's
 patches; Run 2's flange-on-corner patch at s_r = 25 m, itself a Hertz contact of the corner, 0.17 mm
 wide, already on 2.6 um cells, its peak within 0.1 % from 32 to 512 cells across).
+
+In a sweep (:func:`warm_caps`), the first refining pass takes its cell from the rule applied to the previous
+shift's refined solution (under this pose's curvature) and starts from that solution's pressure: one pass
+instead of the halvings (Run 2's tread, 6.5 um cells: 0.3 s instead of 1.1 s), further passes only where
+the rule still asks for finer cells.
 """
 
 from __future__ import annotations
