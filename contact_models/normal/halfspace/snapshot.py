@@ -12,7 +12,10 @@ One solve per pose, at the prescribed load directly (:func:`solve_pose`):
    ``cells`` cells each way;
 4. where the patch carries load over a lateral curvature much sharper than itself (Run 2's gauge
    corner), finer lateral cells until ``edge_cells`` span the local contact width of that curvature
-   (:mod:`.resolution`: the peak pressure within 1.4 %);
+   (:mod:`.resolution`: the peak pressure within 1.4 %), from the solution at the ``cells`` rule (which
+   also decides the tangent planes, 3.): halving the lateral cell per pass, or, given a neighbouring
+   pose's solution (``warm``: the previous shift of a sweep), sized at once from its pressure and started
+   from it (one pass instead of three on Run 2);
 5. optionally ``max_refinements`` doublings of ``cells`` while the area changes by more than
    ``refine_tol`` (a convergence check; the sizing makes it unnecessary in production).
 
@@ -33,8 +36,9 @@ import numpy as np
 from ...geometry.profiles import Profile, RailSurface, WheelProfile
 from ...types import Material, PoseError, WheelRailPose
 from .geometry import MAX_TILT, GroupGrid, PoseGeometry, group_regions, overlap_window
-from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps
+from .resolution import EDGE_CELLS, EDGE_PASSES, edge_caps, warm_caps
 from .solver import Block, solve_normal
+from .transfer import interp_onto
 
 __all__ = ["ReferencePatch", "PoseSolution", "solve_pose", "halfspace_snapshot", "HalfspaceError"]
 
@@ -173,14 +177,6 @@ def _hertz_approach_estimate(grp, wheel: WheelProfile, rail: Profile, N: float, 
     return hertz_contact(A, B, N, material).delta
 
 
-def _interp_onto(grid_from: GroupGrid, p, grid_to: GroupGrid):
-    """Bilinear interpolation of a pressure field between two grids of one group (0 outside)."""
-    from scipy.interpolate import RegularGridInterpolator
-    f = RegularGridInterpolator((grid_from.s, grid_from.x), p, bounds_error=False, fill_value=0.0)
-    S, X = np.meshgrid(grid_to.s, grid_to.x, indexing="ij")
-    return np.maximum(f((S, X)), 0.0)
-
-
 def _blocks(grids, vertical_load: bool):
     return [Block(g.h, g.dx, g.ds, weight=g.cos, load_weight=g.cos if vertical_load else 1.0) for g in grids]
 
@@ -188,7 +184,8 @@ def _blocks(grids, vertical_load: bool):
 def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRailPose, material: Material = Material(),
                *, normal_force: float | None = None, vertical_load: float | None = None, cells: int = 64,
                coarse_cells: int = 24, refine_tol: float = 0.01, max_refinements: int = 0, edge_cells: int = EDGE_CELLS,
-               du: float = 2e-5, depth_hint: float | None = None, tol: float = 1e-8) -> PoseSolution:
+               du: float = 2e-5, depth_hint: float | None = None, warm: "PoseSolution | None" = None,
+               tol: float = 1e-8) -> PoseSolution:
     """Half-space solution of a wheel-rail pose at a prescribed load (or as the pose stands).
 
     Parameters
@@ -217,6 +214,12 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         Lateral sampling of the profiles for the interference search [m].
     depth_hint : float, optional
         Expected normal approach [m] (e.g. a neighbouring shift's): sizes the coarse grid.
+    warm : PoseSolution, optional
+        A neighbouring pose's solution (the previous shift of a sweep). Where a patch needs the lateral
+        refinement of a sharp curvature and ``warm`` has a refined grid there, the refined grid is sized at
+        once from ``warm`` (the rule of :mod:`.resolution` on its pressure) and its first CG solve starts from
+        ``warm``'s pressure instead of passing through the halvings of the lateral cell. Everything up to
+        the ``cells`` rule (``base``) is solved exactly as without it.
     tol : float
         Relative pressure change that stops the CG iterations.
 
@@ -266,10 +269,13 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
     if not live:
         return PoseSolution([], pose_c, info=info)
 
-    # -- 2. fine grids sized from the coarse patches (through one intermediate resolution)
-    grids, sol, change, base = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info)
+    # -- 2. fine grids sized from the coarse patches (through one intermediate resolution), at the ``cells`` rule
+    fine_in = (list(live), grids_c, sol_c)
+    grids, sol, change, base = _fine(geom, groups, live, grids_c, sol_c, res, material, vload, solver_kw, info,
+                                     edge=False)
     # -- 3. a patch whose centre lies where the rail is inclined differently from its tangent plane (a yawed
-    #       flange: the patch runs down the flange) is solved again in the plane at its centre
+    #       flange: the patch runs down the flange) is solved again in the plane at its centre (decided at the
+    #       ``cells`` rule: the pressure centre does not need the lateral refinement of step 4)
     for _ in range(2):
         if not _recentre(groups, live, grids, sol.pressures, wheel, section, geom):
             break
@@ -286,8 +292,15 @@ def solve_pose(wheel: WheelProfile, rail: Profile | RailSurface, pose: WheelRail
         live = [live[j] for j in keep]
         if not live:
             return PoseSolution([], pose_c, info=info)
+        fine_in = (list(live), grids_c, _Sol(pres_c))
         grids, sol, change, base = _fine(geom, groups, live, grids_c, _Sol(pres_c), res, material, vload, solver_kw,
-                                         info)
+                                         info, edge=False)
+    # -- 4. the lateral refinement of a sharp curvature, where the rule asks for it, from the solution at the
+    #       ``cells`` rule (with resolution doublings, again from the coarse solution: each level is refined)
+    if res.edge_cells and _edge_needed(geom, live, grids, sol.pressures, res, material.E_star):
+        done = (grids, sol) if res.max_refinements == 0 else None
+        grids, sol, change, base = _fine(geom, groups, *fine_in, res, material, vload, solver_kw, info, warm,
+                                         done=done)
     info["grid_cells"] = [g.shape for g in grids]
     info["converged"] = sol.converged
     alpha = sol.approach if load is not None else 0.0
@@ -313,17 +326,23 @@ class _Sol:
         self.pressures = pressures
 
 
-def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info):
+def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vload, solver_kw, info, warm=None,
+          edge=True, done=None):
     """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one;
     at ``cells`` and above, a level is solved again with finer lateral cells while the sharp-curvature rule
-    (:mod:`.resolution`) asks for them. Returns ``(grids, solution, area change, base)``, ``base`` the
-    ``(grids, solution)`` of the last level before that refinement (None without one)."""
+    (:mod:`.resolution`) asks for them (the first such pass sized from ``warm`` and started from its pressure
+    where it has a refined grid for the group: :func:`_warm_refinement`). Returns ``(grids, solution, area
+    change, base)``, ``base`` the ``(grids, solution)`` of the last level before that refinement (None without
+    one). ``edge=False`` leaves the refinement out; ``done``, the ``(grids, solution)`` this function returned
+    with ``edge=False`` and ``max_refinements = 0``, is the ``cells`` level's first solve (not solved again)."""
     boxes = {k: grids_c[k].box(sol_c.pressures[k] > 0) for k in live}
     margins = {k: (grids_c[k].dx, grids_c[k].ds) for k in live}
     src = ([grids_c[k] for k in live], [sol_c.pressures[k] for k in live])
     cells = res.cells
     levels = ([cells // 2] if cells // 2 >= 2 * res.coarse_cells // 3 else []) + [cells * 2**i for i in
                                                                                 range(res.max_refinements + 1)]
+    if done is not None:
+        levels = [cells]
     caps: dict = {}
     prev_area = None
     change = float("nan")
@@ -332,15 +351,18 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
         # the intermediate level only starts the next one: a looser tolerance
         level_tol = res.tol if n >= cells else max(res.tol, 1e-6)
         for attempt in range(EDGE_PASSES + 1):
-            grids, sol = _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload, solver_kw,
-                                      level_tol, info)
+            if attempt == 0 and done is not None:
+                grids, sol = done
+            else:
+                grids, sol = _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vload,
+                                          solver_kw, level_tol, info)
             src = (grids, sol.pressures)
             for j, k in enumerate(live):
                 mask = sol.pressures[j] > 0
                 if mask.any():
                     boxes[k] = grids[j].box(mask)
                     margins[k] = (2 * grids[j].dx, 2 * grids[j].ds)
-            if n < cells or not res.edge_cells:
+            if n < cells or not res.edge_cells or not edge:
                 break
             finer, capped = edge_caps(geom, live, grids, sol.pressures, boxes, n, material.E_star, res.edge_cells)
             if capped or (finer and attempt == EDGE_PASSES):
@@ -349,6 +371,9 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
                 break
             if attempt == 0:
                 base = (grids, sol)
+                if warm is not None and n == cells:
+                    src = warm_caps(geom, live, grids, sol.pressures, boxes, n, finer, warm, material.E_star,
+                                           res.edge_cells)
             caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
         fine = (grids, sol)
@@ -361,6 +386,15 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
         prev_area = area
     grids, sol = fine
     return grids, sol, change, base
+
+
+def _edge_needed(geom, live, grids, pressures, res: "_Resolution", E_star) -> bool:
+    """Whether the sharp-curvature rule (:func:`~.resolution.edge_caps`) asks for finer lateral cells on a
+    solution at the ``cells`` rule."""
+    boxes = {k: g.box(p > 0) if p.any() else ((g.x[0], g.x[-1]), (g.s[0], g.s[-1]))
+             for k, g, p in zip(live, grids, pressures)}
+    finer, _ = edge_caps(geom, live, grids, pressures, boxes, res.cells, E_star, res.edge_cells)
+    return bool(finer)
 
 
 def _locate(ig, wheel, section, pose, vertical, material, load, vload, depth_hint, coarse_cells, du, solver_kw,
@@ -469,7 +503,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vlo
     ``src = (grids, pressures)``; enlarged while a patch reaches its grid's edge, re-sized once when it came
     out much smaller than its box."""
     grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
-    start = [_interp_onto(go, po, gn) for go, po, gn in zip(*src, grids)]
+    start = [interp_onto(go, po, gn) for go, po, gn in zip(*src, grids)]
     for attempt in range(5):
         sol = solve_normal(_blocks(grids, vload), material.E_star, **solver_kw, initial=start, tol=tol)
         info["iterations"] += sol.n_iterations
@@ -491,7 +525,7 @@ def _solve_level(geom, groups, live, boxes, margins, n, caps, src, material, vlo
             return grids, sol
         old = (grids, sol.pressures)
         grids = _level_grids(geom, groups, live, boxes, margins, n, caps)
-        start = [_interp_onto(go, po, gn) for go, po, gn in zip(*old, grids)]
+        start = [interp_onto(go, po, gn) for go, po, gn in zip(*old, grids)]
     raise HalfspaceError("half-space solve: the contact still reaches the fine grid's edge after enlarging it")
 
 

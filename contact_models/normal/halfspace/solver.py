@@ -119,7 +119,7 @@ def _approach_estimate(blocks, E_star: float, load: float) -> float:
 
 
 def _dot(blocks, a, b, mask):
-    return sum(bl.cell * float(np.sum(x[m] * y[m])) for bl, x, y, m in zip(blocks, a, b, mask))
+    return sum(bl.cell * float(np.sum(x * y, where=m)) for bl, x, y, m in zip(blocks, a, b, mask))
 
 
 def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: float | None = None,
@@ -198,14 +198,16 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
     alpha = float(approach) if approach is not None else 0.0
     converged = False
     it = 0
+    u = None
     for it in range(1, maxiter + 1):
-        u = [bl.op.apply(q) for bl, q in zip(blocks, p)]
+        if u is None:
+            u = [bl.op.apply(q) for bl, q in zip(blocks, p)]
         g = [h + ui for h, ui in zip(hs, u)]
         Ic = [q > 0 for q in p]
         if not any(m.any() for m in Ic):
             break
         if load is not None:
-            num = sum(bl.cell * l * float(gi[m].sum()) for bl, l, gi, m in zip(blocks, lw, g, Ic))
+            num = sum(bl.cell * l * float(np.sum(gi, where=m)) for bl, l, gi, m in zip(blocks, lw, g, Ic))
             den = sum(bl.cell * l * ci * float(np.count_nonzero(m)) for bl, l, ci, m in zip(blocks, lw, c, Ic))
             alpha = num / den
         g = [gi - alpha * ci for gi, ci in zip(g, c)]
@@ -213,28 +215,43 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         beta = delta * G / G_old if G_old > 0 else 0.0
         t = [np.where(m, gi + beta * ti, 0.0) for gi, ti, m in zip(g, t, Ic)]
         G_old = G
-        r = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
+        Kt = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
+        r = Kt
         if load is not None:
-            num = sum(bl.cell * l * float(ri[m].sum()) for bl, l, ri, m in zip(blocks, lw, r, Ic))
+            num = sum(bl.cell * l * float(np.sum(ri, where=m)) for bl, l, ri, m in zip(blocks, lw, r, Ic))
             rbar = num / den
             r = [ri - rbar * ci for ri, ci in zip(r, c)]
-        rt = _dot(blocks, r, t, Ic)
+        # t is zero outside the contact set: its products need no mask (np.sum, not BLAS: its threads spin on a
+        # busy machine)
+        rt = sum(bl.cell * float(np.sum(ri * ti)) for bl, ri, ti in zip(blocks, r, t))
         if not rt > 0:
             converged = G == 0
             break
-        tau = _dot(blocks, g, t, Ic) / rt
+        tau = sum(bl.cell * float(np.sum(gi * ti)) for bl, gi, ti in zip(blocks, g, t)) / rt
         p_old = p
-        p = [np.maximum(q - tau * ti, 0.0) for q, ti in zip(p, t)]
+        step = [q - tau * ti for q, ti in zip(p, t)]
+        # K p of the new pressures: K (p - tau t) = u - tau K t while no element is cut to zero or reactivated
+        # (the contact set holds, most of the iterations once it is found); otherwise applied afresh
+        clipped = any(float(q.min()) < 0 for q in step)
+        p = [np.maximum(q, 0.0) for q in step]
         overlap = [(q <= 0) & (gi < 0) for q, gi in zip(p, g)]
         if any(o.any() for o in overlap):
             p = [np.where(o, q - tau * gi, q) for q, gi, o in zip(p, g, overlap)]
             delta = 0.0
+            u = None
         else:
             delta = 1.0
+            u = None if clipped else [ui - tau * ki for ui, ki in zip(u, Kt)]
+        sums = [float(q.sum()) for q in p]
         if load is not None:
-            P = sum(bl.cell * l * float(q.sum()) for bl, l, q in zip(blocks, lw, p))
-            p = [q * (load / P) for q in p]
-        tot = sum(bl.cell * float(q.sum()) for bl, q in zip(blocks, p))
+            P = sum(bl.cell * l * sq for bl, l, sq in zip(blocks, lw, sums))
+            f = load / P
+            for q in p:
+                q *= f                      # fresh arrays of this step (p_old keeps the previous ones)
+            for ui in u or ():
+                ui *= f
+            sums = [sq * f for sq in sums]
+        tot = sum(bl.cell * sq for bl, sq in zip(blocks, sums))
         change = sum(bl.cell * float(np.abs(q - qo).sum()) for bl, q, qo in zip(blocks, p, p_old))
         if tot > 0 and change <= tol * tot:
             converged = True
