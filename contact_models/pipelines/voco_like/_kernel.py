@@ -4,7 +4,7 @@ strip, for one wheel (the method: :mod:`.model`; the contract: :mod:`contact_mod
 ``data`` (built by :func:`pack`): ``(prm, tabs, work)``. ``prm`` is indexed by the ``P_*`` constants;
 ``tabs = (s, z0, tau, zwc, Kh, lo, cnt, off, Z, K, C, zr, slope, kal)`` are the arrays of
 :class:`~.tables.VocoTables` plus the packed Kalker table; ``work = (strips, outline, outline_n, totals, nodes,
-index, fastsim)`` with strip rows ``S_*``, the wheel totals ``T_*`` (eq. (3) Y and Q, the contact level, the
+index, fastsim)`` with strip rows ``S_*`` (defined in :mod:`._strips`), the wheel totals ``T_*`` (eq. (3) Y and Q, the contact level, the
 vertical interference and the STRIPES depth) of the last call, the four table nodes of the current lookup,
 integer rows ``I_*`` (the strips that can carry load, the strips FASTSIM marches) and the work array of
 :func:`~contact_models.tangential.fastsim.fastsim_batch`.
@@ -24,8 +24,9 @@ from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE
                        ROLL, S, SPEED, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, Z_RAIL)
 from ...uniform_table import bracket
 from ...tangential.fastsim import FB_ROWS, bound_shape
-from ._strips import (DEPTH_MARGIN, argmin, candidates, depth, gather_z, strip_creep, strip_kc, strip_kc_runs,
-                      strip_loads_runs, weights)
+from ._strips import (DEPTH_MARGIN, N_STRIP_ROWS, S_C, S_CS, S_CW, S_CZ, S_DELTA, S_ETA, S_FN, S_HA, S_K, S_PHI,
+                      S_SHAPE, S_SL, S_SN, S_W, S_WK, S_WSUM, S_XI, S_Z, S_ZR, argmin, candidates,
+                      depth, gather_z, strip_creep, strip_kc, strip_kc_runs, strip_loads_runs, weights)
 
 __all__ = ["pack", "voco_kernel", "MAX_PATCHES", "ERR_RANGE", "ERR_PATCHES", "ERR_WIDTH", "CREEP_METHODS"]
 
@@ -44,9 +45,6 @@ SPIN_SHARE_LIMIT = 0.1
 (P_KZ, P_KY, P_CY, P_CZ, P_MU, P_G, P_NX, P_GAP, P_R0, P_KLO, P_DY, P_U0, P_DU, P_SLO, P_SHI, P_METHOD, P_YLO,
  P_YHI, P_SPIN_LIMIT) = range(19)
 N_PRM = 19
-(S_Z, S_K, S_C, S_ZR, S_SL, S_WK, S_CS, S_SN, S_DELTA, S_FN, S_HA, S_XI, S_ETA, S_PHI, S_SHAPE, S_WSUM, S_SX,
- S_SY, S_SXY, S_CZ, S_CW) = range(21)
-N_STRIP_ROWS = 21
 #: integer work rows: strips that can carry load (ascending), the strips of the FASTSIM batch
 (I_CAND, I_MARCH) = range(2)
 (T_Y, T_Q, T_YC, T_ZD, T_DEPTH) = range(5)
@@ -181,9 +179,11 @@ def _lateral_balance(pose, tabs, prm, k0, k1, ws, ds_nodes, y_eff, mcorr):  # pr
     return yc, Q, zd, zdd
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def voco_kernel(pose, data, out):  # pragma: no cover - compiled
-    """n = kernel(pose, data, out): voco-like for one wheel (contract of :mod:`contact_models.kernel`)."""
+    """n = kernel(pose, data, out): voco-like for one wheel (contract of :mod:`contact_models.kernel`).
+
+    Compiled without reference counting (``_nrt=False``, see :mod:`._strips`): it must allocate no array."""
     prm, tabs, work = data
     st, ol, ol_n, tot, nd, iw, fb = work
     y_w = pose[LATERAL]
@@ -255,13 +255,13 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         strip_kc(K, C, slope, nd, a, 0, n, k0, k1, ws, wk, wc, wsum, wsl, wkc)
         weights(wz, wkc, cand, m, cz, cw)
         zdep = depth(cz, cw, m, Q, wz[imin] + Q / wkc[imin])
-    cs, sn = st[S_CS], st[S_SN]
+    cs, sn, sw = st[S_CS], st[S_SN], st[S_W]
     delta, fn, ha = st[S_DELTA], st[S_FN], st[S_HA]
     # the strips that carry load lie within the candidates' span
-    strip_loads_runs(zr, a, k0, k1, ws, zdep, cand, m, wz, wk, wc, wsl, cs, sn, wzr, delta, fn, ha)
+    strip_loads_runs(zr, a, k0, k1, ws, zdep, du, cand, m, wz, wk, wc, wsl, cs, sn, sw, wzr, delta, fn, ha)
     lo_c, hi_c = cand[0], cand[m - 1] + 1
     xi_a, eta_a, phi_a = st[S_XI], st[S_ETA], st[S_PHI]
-    ssx, ssy, ssxy, shape = st[S_SX], st[S_SY], st[S_SXY], st[S_SHAPE]
+    shape = st[S_SHAPE]
     march = iw[I_MARCH]
     trig = pose_trig(pose)
     R0 = prm[P_R0]
@@ -301,7 +301,7 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         phi_p = 0.0
         for q in range(i0, i1):
             f = fn[q]
-            w = du / cs[q]
+            w = sw[q]
             F += f
             Fs += f * sn[q]
             Fc += f * cs[q]
@@ -331,9 +331,9 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         dr = zdep - wz[i1 - 1]
         wr = min(dr / (dr - (zdep - wz[i1])), 1.0) if i1 < n else 0.5
         if i1 - i0 == 1:
-            width = (du / cs[i0]) * (wl + wr)
+            width = sw[i0] * (wl + wr)
         else:
-            width += (du / cs[i0]) * (wl - 0.5) + (du / cs[i1 - 1]) * (wr - 0.5)
+            width += sw[i0] * (wl - 0.5) + sw[i1 - 1] * (wr - 0.5)
         bp = 0.5 * width
         ap = amax
         Fx = 0.0
@@ -342,7 +342,7 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         Mz = 0.0
         if mu > 0.0 and ap > 0.0 and bp > 0.0 and nx > 0:
             Fx, Tu, Tz, Mz = strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, prm[P_SPIN_LIMIT], mu, G, ap, bp,
-                                         kal, cs, sn, fn, ha, xi_a, eta_a, phi_a, ssx, ssy, ssxy, shape, fb, march)
+                                         kal, st, fb, march)
         # the patch's (n, t) components of its eq. (3) totals
         Np = Nn + (-Tu * sgp + Tz * cgp)
         Tp = Tu * cgp + Tz * sgp

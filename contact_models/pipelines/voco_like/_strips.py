@@ -12,6 +12,13 @@ Cost notes (the kernel is called ~150,000 times per simulated second)
   on those alone. Every sum runs in strip order, so the result does not depend on the subset worked on.
 * The strips FASTSIM marches are marched together
   (:func:`~contact_models.tangential.fastsim.fastsim_batch`).
+* The kernel is compiled without Numba's reference counting (``_nrt=False`` on
+  :func:`~._kernel.voco_kernel`): it allocates nothing and every array it touches belongs to the caller (``data``,
+  ``out``) for the whole call. With it, each array taken from ``data`` and each row view costs an atomic
+  increment/decrement pair that Numba's pruning leaves in a function this large: ~25 % of a tread call and ~15 %
+  of a two-point call (Run 1 poses, measured by sampling: the atomics were ~20 % of the kernel's samples).
+* Each strip's width along the profile, du / cos g_i, is divided once (``S_W``, in :func:`strip_loads_runs`) and
+  the rigid slips of :func:`strip_creep` in branch-free loops (the same divisions as before: bit-identical).
 * Loops over a range of strips index with unsigned integers (``_u``): Numba then emits no negative-index
   wrap-around, so LLVM vectorises them, and no array view is made (each view costs an atomic reference count
   pair). Helpers take the strip rows as arrays and are inlined into the kernel.
@@ -36,6 +43,12 @@ __all__ = ["DEPTH_MARGIN", "gather_z", "argmin", "candidates", "strip_kc", "stri
 DEPTH_MARGIN = 1.5
 
 _JIT = dict(cache=True, error_model="numpy", inline="always")
+
+#: rows of the kernel's strip work array (``S_W``: the strip width du / cos g_i; ``S_WX, S_WY, S_SP``: the rigid
+#: slips xi/L1, eta/L2, phi/L3 of :func:`strip_creep`)
+(S_Z, S_K, S_C, S_ZR, S_SL, S_WK, S_CS, S_SN, S_DELTA, S_FN, S_HA, S_XI, S_ETA, S_PHI, S_SHAPE, S_WSUM, S_SX,
+ S_SY, S_SXY, S_CZ, S_CW, S_W, S_WX, S_WY, S_SP) = range(25)
+N_STRIP_ROWS = 25
 
 
 @numba.njit(**_JIT)
@@ -223,7 +236,8 @@ def depth(cz, cw, m, Q, z_start):  # pragma: no cover - compiled
 
 
 @numba.njit(**_JIT)
-def _strip_loads(zr, a, lo, hi, k0, k1, ws, zdep, wz, wk, wc, wsl, cs, sn, wzr, delta, fn, ha):  # pragma: no cover
+def _strip_loads(zr, a, lo, hi, k0, k1, ws, zdep, du, wz, wk, wc, wsl, cs, sn, sw, wzr, delta, fn,
+                 ha):  # pragma: no cover - compiled
     m = _u(hi - lo)
     l, r0, r1, la = _u(lo), _u(k0), _u(k1), _u(a + lo)
     # one array written per loop (see strip_kc)
@@ -231,6 +245,8 @@ def _strip_loads(zr, a, lo, hi, k0, k1, ws, zdep, wz, wk, wc, wsl, cs, sn, wzr, 
         cs[l + k] = 1.0 / math.sqrt(1.0 + wsl[l + k] * wsl[l + k])
     for k in range(m):
         sn[l + k] = wsl[l + k] * cs[l + k]
+    for k in range(m):
+        sw[l + k] = du / cs[l + k]
     for k in range(m):
         wzr[l + k] = (1.0 - ws) * zr[r0, la + k] + ws * zr[r1, la + k]
     for k in range(m):
@@ -243,11 +259,12 @@ def _strip_loads(zr, a, lo, hi, k0, k1, ws, zdep, wz, wk, wc, wsl, cs, sn, wzr, 
 
 
 @numba.njit(**_JIT)
-def strip_loads_runs(zr, a, k0, k1, ws, zdep, cand, m, wz, wk, wc, wsl, cs, sn, wzr, delta, fn,
+def strip_loads_runs(zr, a, k0, k1, ws, zdep, du, cand, m, wz, wk, wc, wsl, cs, sn, sw, wzr, delta, fn,
                      ha):  # pragma: no cover - compiled
     """Eqs. (1), (4) on the runs of ``cand[:m]``: normal approach delta_i = (z_d - z_i) cos g_i, force
-    k_i delta_i, local Hertz half-length c_i sqrt(delta_i) (0 above the depth), cos g_i, sin g_i and the rail
-    height; 0 on the strips between the runs (every strip below the depth is a candidate)."""
+    k_i delta_i, local Hertz half-length c_i sqrt(delta_i) (0 above the depth), cos g_i, sin g_i, the strip's
+    width along the profile du / cos g_i (``sw``) and the rail height; 0 on the strips between the runs (every
+    strip below the depth is a candidate)."""
     for i in range(cand[0], cand[m - 1] + 1):
         fn[i] = 0.0
         ha[i] = 0.0
@@ -257,38 +274,50 @@ def strip_loads_runs(zr, a, k0, k1, ws, zdep, cand, m, wz, wk, wc, wsl, cs, sn, 
         e = r + 1
         while e < m and cand[e] == cand[e - 1] + 1:
             e += 1
-        _strip_loads(zr, a, cand[r], cand[e - 1] + 1, k0, k1, ws, zdep, wz, wk, wc, wsl, cs, sn, wzr, delta, fn, ha)
+        _strip_loads(zr, a, cand[r], cand[e - 1] + 1, k0, k1, ws, zdep, du, wz, wk, wc, wsl, cs, sn, sw, wzr, delta,
+                     fn, ha)
         r = e
 
 
 @numba.njit(**_JIT)
-def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal, cs, sn, fn, ha, xi_a, eta_a,
-                phi_a, ssx, ssy, ssxy, shape, fb, march):  # pragma: no cover - compiled
+def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal, st, fb,
+                march):  # pragma: no cover - compiled
     """Creep forces of the strips i0:i1 of one patch: (Fx, T_u, T_z, Mz) (module docstring of .model).
 
-    Each strip's integrals (s_x, s_y, s_xy) go to ``ssx, ssy, ssxy``: the closed form's strip by strip, the
-    marched strips' (``method`` 1, or a spin share above ``lim``) from one
+    ``st``: the kernel's strip rows (``S_*``; in: loads, widths, creepages, bound shape). Each strip's
+    integrals (s_x, s_y, s_xy) go to ``ssx, ssy, ssxy``: the closed form's strip by strip, the marched strips'
+    (``method`` 1, or a spin share above ``lim``) from one
     :func:`~contact_models.tangential.fastsim.fastsim_batch`; then the sums in strip order."""
+    cs, sn, sw, fn, ha = st[S_CS], st[S_SN], st[S_W], st[S_FN], st[S_HA]
+    xi_a, eta_a, phi_a, swx, swy, ssp = st[S_XI], st[S_ETA], st[S_PHI], st[S_WX], st[S_WY], st[S_SP]
+    ssx, ssy, ssxy, shape = st[S_SX], st[S_SY], st[S_SXY], st[S_SHAPE]
     L1, L2, L3 = tabulated_flexibilities(ap, bp, G, kal)
     acc = 0.0
     for ic in range(nx):
         acc += shape[ic]
+    # the rigid slips of every strip (branch-free: one array written per loop, see strip_kc)
+    m, l = _u(i1 - i0), _u(i0)
+    for k in range(m):
+        swx[l + k] = xi_a[l + k] / L1
+    for k in range(m):
+        swy[l + k] = eta_a[l + k] / L2
+    for k in range(m):
+        ssp[l + k] = phi_a[l + k] / L3
     nm = 0
     for q in range(i0, i1):
         h = ha[q]
         if h <= 0.0:
             continue
-        w = du / cs[q]
-        wx = xi_a[q] / L1
-        wy = eta_a[q] / L2
-        sp = phi_a[q] / L3
+        wx = swx[q]
+        wy = swy[q]
+        sp = ssp[q]
         if method == 1 or abs(sp) * h > lim * math.sqrt(wx * wx + wy * wy):
             # FASTSIM: cells along the strip's local Hertz length, bound normalised so that the cell
             # pressures sum to f_n (midpoint rule on the semi-ellipse); also the closed form's fallback on
             # strips whose rigid slip the spin turns within the strip (closed_form_spin_limit)
             fb[FB_XLE, nm] = h
             fb[FB_H, nm] = h
-            fb[FB_G0, nm] = mu * fn[q] / (acc * (2.0 * h / nx) * w)
+            fb[FB_G0, nm] = mu * fn[q] / (acc * (2.0 * h / nx) * sw[q])
             fb[FB_WX, nm] = wx
             fb[FB_WY, nm] = wy
             fb[FB_SP, nm] = sp
@@ -296,7 +325,7 @@ def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal,
             nm += 1
         else:
             # the strip's FASTSIM in closed form, spin by its equivalent constant slips
-            g0 = mu * 2.0 * fn[q] / (math.pi * h * w)
+            g0 = mu * 2.0 * fn[q] / (math.pi * h * sw[q])
             wy_f, wy_m = strip_spin_slip(wy, sp, 0.0, h)
             ssx[q], ssy[q], ssxy[q] = fastsim_strip_closed(h, h, g0, wx, wy_f, wy_m, False)
     if nm > 0:
@@ -313,7 +342,7 @@ def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal,
     for q in range(i0, i1):
         if ha[q] <= 0.0:
             continue
-        w = du / cs[q]
+        w = sw[q]
         yq = (u0 + (a + q) * du - up) / cgp
         sx = ssx[q]
         fx = sx * w
