@@ -19,7 +19,8 @@ import math
 import numba
 import numpy as np
 
-from ...geometry.kinematics import point_slip, pose_trig
+from ...geometry import kinematics
+from ...geometry.kinematics import pose_trig
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL, S, SPEED, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, Z_RAIL)
 from ...uniform_table import bracket
@@ -36,6 +37,9 @@ ERR_PATCHES = -2
 ERR_WIDTH = -4
 #: creep_method parameter values -> prm[P_METHOD]
 CREEP_METHODS = {"strip-closed-form": 0, "fastsim": 1}
+#: :func:`~contact_models.geometry.kinematics.point_slip` inlined into the kernel's loop over the strips (the
+#: same function compiled inline: the call per strip, ~4 % of a two-point call, goes)
+_point_slip = numba.njit(inline="always")(kinematics.point_slip.py_func)   # no cache: never compiled alone
 #: Default of voco-like's ``closed_form_spin_limit``: the closed form solves a strip whose spin turns its rigid
 #: slip by at most this share along the strip (|phi/L3| a_i <= limit |w|, w the slip at the strip centre); there
 #: it is within 3 % of mu f_n of FASTSIM's continuum solution (tests/contact_models/test_voco_like.py); strips
@@ -284,8 +288,8 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
         i1 = i
         # local creepages: the undeformed wheel surface point above each strip
         for q in range(i0, i1):
-            xi_a[q], eta_a[q], phi_a[q], _ = point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc,
-                                                        wzr[q] + wz[q] - zd - z_w, cs[q], sn[q])
+            xi_a[q], eta_a[q], phi_a[q], _ = _point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc,
+                                                         wzr[q] + wz[q] - zd - z_w, cs[q], sn[q])
         Fs = 0.0
         Fc = 0.0
         F = 0.0
