@@ -19,7 +19,6 @@ import math
 import numba
 import numpy as np
 
-from ...geometry import kinematics
 from ...geometry.kinematics import pose_trig
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL, S, SPEED, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, Z_RAIL)
@@ -27,7 +26,7 @@ from ...uniform_table import bracket
 from ...tangential.fastsim import FB_ROWS, bound_shape
 from ._strips import (DEPTH_MARGIN, N_STRIP_ROWS, S_C, S_CS, S_CW, S_CZ, S_DELTA, S_ETA, S_FN, S_HA, S_K, S_PHI,
                       S_SHAPE, S_SL, S_SN, S_W, S_WK, S_WSUM, S_XI, S_Z, S_ZR, argmin, candidates,
-                      depth, gather_z, strip_creep, strip_kc, strip_kc_runs, strip_loads_runs, weights)
+                      depth, gather_z, strip_creep, strip_kc, strip_kc_runs, strip_loads_runs, strip_slips, weights)
 
 __all__ = ["pack", "voco_kernel", "MAX_PATCHES", "ERR_RANGE", "ERR_PATCHES", "ERR_WIDTH", "CREEP_METHODS"]
 
@@ -37,9 +36,6 @@ ERR_PATCHES = -2
 ERR_WIDTH = -4
 #: creep_method parameter values -> prm[P_METHOD]
 CREEP_METHODS = {"strip-closed-form": 0, "fastsim": 1}
-#: :func:`~contact_models.geometry.kinematics.point_slip` inlined into the kernel's loop over the strips (the
-#: same function compiled inline: the call per strip, ~4 % of a two-point call, goes)
-_point_slip = numba.njit(inline="always")(kinematics.point_slip.py_func)   # no cache: never compiled alone
 #: Default of voco-like's ``closed_form_spin_limit``: the closed form solves a strip whose spin turns its rigid
 #: slip by at most this share along the strip (|phi/L3| a_i <= limit |w|, w the slip at the strip centre); there
 #: it is within 3 % of mu f_n of FASTSIM's continuum solution (tests/contact_models/test_voco_like.py); strips
@@ -287,9 +283,7 @@ def voco_kernel(pose, data, out):  # pragma: no cover - compiled
             i += 1
         i1 = i
         # local creepages: the undeformed wheel surface point above each strip
-        for q in range(i0, i1):
-            xi_a[q], eta_a[q], phi_a[q], _ = _point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc,
-                                                         wzr[q] + wz[q] - zd - z_w, cs[q], sn[q])
+        strip_slips(pose, trig, R0, u0, a, du, yc, zd, z_w, i0, i1, wzr, wz, cs, sn, xi_a, eta_a, phi_a)
         Fs = 0.0
         Fc = 0.0
         F = 0.0

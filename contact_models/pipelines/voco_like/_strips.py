@@ -17,8 +17,10 @@ Cost notes (the kernel is called ~150,000 times per simulated second)
   ``out``) for the whole call. With it, each array taken from ``data`` and each row view costs an atomic
   increment/decrement pair that Numba's pruning leaves in a function this large: ~25 % of a tread call and ~15 %
   of a two-point call (Run 1 poses, measured by sampling: the atomics were ~20 % of the kernel's samples).
-* Each strip's width along the profile, du / cos g_i, is divided once (``S_W``, in :func:`strip_loads_runs`) and
-  the rigid slips of :func:`strip_creep` in branch-free loops (the same divisions as before: bit-identical).
+* Each strip's width along the profile, du / cos g_i, is divided once (``S_W``, in :func:`strip_loads_runs`), the
+  rigid slips of :func:`strip_creep` in branch-free loops, and the creepages of a patch's strips in one
+  vectorised loop each (:func:`strip_slips`, ``point_slip`` inlined): the same operations as before, so the
+  results are bit-identical.
 * Loops over a range of strips index with unsigned integers (``_u``): Numba then emits no negative-index
   wrap-around, so LLVM vectorises them, and no array view is made (each view costs an atomic reference count
   pair). Helpers take the strip rows as arrays and are inlined into the kernel.
@@ -31,11 +33,12 @@ import math
 import numba
 import numpy as np
 
+from ...geometry import kinematics
 from ...tangential.fastsim import (FB_G0, FB_H, FB_SP, FB_SX, FB_SXY, FB_SY, FB_WX, FB_WY, FB_XLE, fastsim_batch,
                                    tabulated_flexibilities)
 from ...tangential.strip_closed_form import fastsim_strip_closed, strip_spin_slip
 
-__all__ = ["DEPTH_MARGIN", "gather_z", "argmin", "candidates", "strip_kc", "strip_kc_runs", "weights", "depth",
+__all__ = ["DEPTH_MARGIN", "strip_slips", "gather_z", "argmin", "candidates", "strip_kc", "strip_kc_runs", "weights", "depth",
            "strip_loads_runs", "strip_creep"]
 
 #: The strips interpolated and weighed for the STRIPES depth: gaps below this factor times the previous call's
@@ -49,6 +52,11 @@ _JIT = dict(cache=True, error_model="numpy", inline="always")
 (S_Z, S_K, S_C, S_ZR, S_SL, S_WK, S_CS, S_SN, S_DELTA, S_FN, S_HA, S_XI, S_ETA, S_PHI, S_SHAPE, S_WSUM, S_SX,
  S_SY, S_SXY, S_CZ, S_CW, S_W, S_WX, S_WY, S_SP) = range(25)
 N_STRIP_ROWS = 25
+
+
+#: :func:`~contact_models.geometry.kinematics.point_slip` compiled inline into :func:`strip_slips` (the same
+#: function; no cache: it is never compiled on its own)
+_point_slip = numba.njit(inline="always")(kinematics.point_slip.py_func)
 
 
 @numba.njit(**_JIT)
@@ -280,6 +288,29 @@ def strip_loads_runs(zr, a, k0, k1, ws, zdep, du, cand, m, wz, wk, wc, wsl, cs, 
 
 
 @numba.njit(**_JIT)
+def strip_slips(pose, trig, R0, u0, a, du, yc, zd, z_w, i0, i1, wzr, wz, cs, sn, xi_a, eta_a,
+                phi_a):  # pragma: no cover - compiled
+    """Creepages (xi, eta, phi) of the strips i0:i1 into ``xi_a, eta_a, phi_a``: those of the undeformed wheel
+    surface point above each strip (lateral ``u_0 + (a + i) du - y_c`` from the wheel origin, a the window's
+    first grid index; height ``z_r + z_i - z_delta - z_w``), by
+    :func:`~contact_models.geometry.kinematics.point_slip`. One creepage per loop: each loop vectorises (the
+    same operations as one call per strip)."""
+    m, l = _u(i1 - i0), _u(i0)
+    for k in range(m):
+        q = l + k
+        xi_a[q] = _point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc, wzr[q] + wz[q] - zd - z_w, cs[q],
+                              sn[q])[0]
+    for k in range(m):
+        q = l + k
+        eta_a[q] = _point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc, wzr[q] + wz[q] - zd - z_w, cs[q],
+                               sn[q])[1]
+    for k in range(m):
+        q = l + k
+        phi_a[q] = _point_slip(pose, trig, R0, 0.0, u0 + (a + q) * du - yc, wzr[q] + wz[q] - zd - z_w, cs[q],
+                               sn[q])[2]
+
+
+@numba.njit(**_JIT)
 def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal, st, fb,
                 march):  # pragma: no cover - compiled
     """Creep forces of the strips i0:i1 of one patch: (Fx, T_u, T_z, Mz) (module docstring of .model).
@@ -315,13 +346,14 @@ def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal,
             # FASTSIM: cells along the strip's local Hertz length, bound normalised so that the cell
             # pressures sum to f_n (midpoint rule on the semi-ellipse); also the closed form's fallback on
             # strips whose rigid slip the spin turns within the strip (closed_form_spin_limit)
-            fb[FB_XLE, nm] = h
-            fb[FB_H, nm] = h
-            fb[FB_G0, nm] = mu * fn[q] / (acc * (2.0 * h / nx) * sw[q])
-            fb[FB_WX, nm] = wx
-            fb[FB_WY, nm] = wy
-            fb[FB_SP, nm] = sp
-            march[nm] = q
+            j = _u(nm)
+            fb[FB_XLE, j] = h
+            fb[FB_H, j] = h
+            fb[FB_G0, j] = mu * fn[q] / (acc * (2.0 * h / nx) * sw[q])
+            fb[FB_WX, j] = wx
+            fb[FB_WY, j] = wy
+            fb[FB_SP, j] = sp
+            march[j] = q
             nm += 1
         else:
             # the strip's FASTSIM in closed form, spin by its equivalent constant slips
@@ -330,8 +362,8 @@ def strip_creep(i0, i1, a, u0, du, up, cgp, nx, method, lim, mu, G, ap, bp, kal,
             ssx[q], ssy[q], ssxy[q] = fastsim_strip_closed(h, h, g0, wx, wy_f, wy_m, False)
     if nm > 0:
         fastsim_batch(fb, nm, nx, shape)
-        for k in range(nm):
-            q = march[k]
+        for k in range(_u(nm)):
+            q = _u(march[k])
             ssx[q] = fb[FB_SX, k]
             ssy[q] = fb[FB_SY, k]
             ssxy[q] = fb[FB_SXY, k]
