@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import io
+import os
 from dataclasses import dataclass, field
 
 import pandas as pd
@@ -21,12 +22,15 @@ class FigureBlock:
     missing: str | None = None      # why the figure is (partly) missing
 
     _png: bytes | None = field(default=None, repr=False)
+    #: the process that drew the PNG (its first draw, which settles e.g. the limits of equal-aspect axes)
+    drawn_in: int | None = field(default=None, repr=False)
 
     def png(self) -> bytes:
         if self._png is None:
             buf = io.BytesIO()
             self.figure.savefig(buf, format="png", dpi=100)
             self._png = buf.getvalue()
+            self.drawn_in = os.getpid()
         return self._png
 
 

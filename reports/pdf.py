@@ -126,8 +126,10 @@ def _pdf_child(report: Report, path, parent_pid: int) -> None:
     try:
         # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html drew every
         # figure before write_pdf in one process, so here each is drawn once without rendering, for the same PDF
+        # (except those whose PNG the parent had drawn before it forked this child: their state is settled)
         for fig in report.figures:
-            fig.figure.draw_without_rendering()
+            if fig.drawn_in != parent_pid:
+                fig.figure.draw_without_rendering()
         write_pdf(report, path)
     except Exception:  # noqa: BLE001 - the parent writes it again and reports the error with its own message
         sys.exit(1)

@@ -14,6 +14,7 @@ import html
 import sys
 import traceback
 from pathlib import Path
+from dataclasses import dataclass
 from typing import Callable
 
 import pandas as pd
@@ -83,7 +84,7 @@ def _sweep_figures(data: ReportData) -> list:
     return blocks
 
 
-def _creep_section(data: ReportData, snaps) -> Section:
+def _creep_section(data: ReportData) -> Section:
     """Creep curves of every model and of the exact reference (from ``sweeps/creep.parquet``), and the
     reference's tractions and adhesion areas at the Fig. 16/19 poses (recomputed from the stored poses)."""
     sec = Section("creep", "Creep characterisation")
@@ -125,14 +126,49 @@ def _creep_section(data: ReportData, snaps) -> Section:
                                      CF.creep_summary(df), "F/muN: force over the Coulomb bound of the patch."))
     if sw.get("creep_error") and tables:
         sec.blocks.append(TextBlock([f"Part of the creep curves failed: {sw['creep_error']}"]))
-    for run, fig in (("run1", "16"), ("run2", "19")):
-        sec.blocks.append(_safe_fig(f"{run}-traction", f"{run}: reference tractions and adhesion areas (Fig. {fig} "
-                                    "poses)", lambda run=run, fig=fig: _traction_figure(data, snaps, run, fig),
-                                    "Half-space reference at each model's stored pose and normal force (the patches "
-                                    f"of Fig. {fig}), exact steady rolling at the creepages of that pose's "
-                                    "kinematics: |p_t| and the adhesion area (outlined in blue; the rest of the "
-                                    "patch slips)."))
+    sec.blocks += [_Pending("run1-traction"), _Pending("run2-traction")]
     return sec
+
+
+def _render_png(sections) -> None:
+    """The PNG of every figure of ``sections`` built in this process that has none yet."""
+    for sec in sections:
+        for b in sec.blocks:
+            if isinstance(b, FigureBlock):
+                b.png()
+
+
+@dataclass
+class _Pending:
+    """The place of a figure :func:`_snapshot_figures` builds (in a forked child, meanwhile)."""
+
+    fig_id: str
+
+
+def _snapshot_figures(data: ReportData, reference_options: dict | None) -> tuple[dict, dict]:
+    """The figures that re-evaluate the stored poses (the models' patches, the half-space reference and its
+    tractions: most of the report's computing) by figure id, and the snapshots they computed
+    (:meth:`SnapshotCache.snapshots`, which the findings reuse)."""
+    snaps = SnapshotCache(reference_options)
+    blocks = {}
+    for run, fig_patch in (("run1", "16"), ("run2", "19")):
+        blocks[f"{run}-patches"] = _safe_fig(
+            f"{run}-patches", f"{run}: contact patches (Fig. {fig_patch})",
+            lambda run=run: F.fig_patch_shapes(data, run, snaps),
+            "Patches at s_r = 0 and 25 m re-evaluated at the stored pose, overlaid with the half-space reference "
+            "computed from the same pose and stored normal force.")
+    blocks["run2-smoothing"] = _safe_fig("run2-smoothing", "run2: voco-like B-curvature smoothing (Fig. 20)",
+                                         lambda: F.fig_voco_smoothing(data, snaps))
+    blocks["run2-pressure"] = _safe_fig("run2-pressure", "run2: sharp-edge pressure (Fig. 21)",
+                                        lambda: F.fig_sharp_edge_pressure(data, snaps))
+    for run, fig in (("run1", "16"), ("run2", "19")):
+        blocks[f"{run}-traction"] = _safe_fig(
+            f"{run}-traction", f"{run}: reference tractions and adhesion areas (Fig. {fig} poses)",
+            lambda run=run, fig=fig: _traction_figure(data, snaps, run, fig),
+            "Half-space reference at each model's stored pose and normal force (the patches "
+            f"of Fig. {fig}), exact steady rolling at the creepages of that pose's "
+            "kinematics: |p_t| and the adhesion area (outlined in blue; the rest of the patch slips).")
+    return blocks, snaps.snapshots()
 
 
 def _traction_figure(data: ReportData, snaps, run: str, fig_no: str) -> Figure:
@@ -164,13 +200,18 @@ def _sweep_summary(df: pd.DataFrame, shifts) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values(["run", "side", "shift [mm]", "model"], kind="stable")
 
 
-def build_report(root, *, title: str = "wrbench report", reference_options: dict | None = None) -> Report:
+def build_report(root, *, title: str = "wrbench report", reference_options: dict | None = None,
+                 png: bool = False) -> Report:
     """Every figure and table of the report from the results folder ``root``.
 
     ``reference_options`` go to ``halfspace_snapshot`` (e.g. ``{"cells": 32, "max_refinements": 0}`` for a quick look).
+    With ``png`` the figures built here are rendered as the HTML's PNGs while the forked children build theirs
+    (:meth:`FigureBlock.png`, the figure's first draw, as :func:`write_html` would do it next).
     """
     data = ReportData(root)
     damage = _Forked(_damage_section, data)        # the damage section meanwhile in a forked child
+    # and the figures that solve the half-space reference at stored poses in another one (placeholders below)
+    snapshot_figures = _Forked(_snapshot_figures, data, reference_options)
     snaps = SnapshotCache(reference_options)
     models = data.models
     colors = color_map(models + ["halfspace"])
@@ -207,15 +248,9 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
         sec.blocks.append(_safe_fig(f"{run}-forces", f"{run}: contact forces (Fig. {fig_force})",
                                     lambda run=run: F.fig_forces(data, run),
                                     "Normal, longitudinal and lateral creep force, outer trailing wheel."))
-        sec.blocks.append(_safe_fig(f"{run}-patches", f"{run}: contact patches (Fig. {fig_patch})",
-                                    lambda run=run: F.fig_patch_shapes(data, run, snaps),
-                                    "Patches at s_r = 0 and 25 m re-evaluated at the stored pose, overlaid with the "
-                                    "half-space reference computed from the same pose and stored normal force."))
+        sec.blocks.append(_Pending(f"{run}-patches"))
         if run == "run2":
-            sec.blocks.append(_safe_fig("run2-smoothing", "run2: voco-like B-curvature smoothing (Fig. 20)",
-                                        lambda: F.fig_voco_smoothing(data, snaps)))
-            sec.blocks.append(_safe_fig("run2-pressure", "run2: sharp-edge pressure (Fig. 21)",
-                                        lambda: F.fig_sharp_edge_pressure(data, snaps)))
+            sec.blocks += [_Pending("run2-smoothing"), _Pending("run2-pressure")]
         sections.append(sec)
 
     sec3 = Section("run3", RUN_TITLES["run3"])
@@ -259,12 +294,14 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
     agree.blocks.append(TableBlock("peaks", "Peak values per model", T.peaks(data)))
     sections.append(agree)
 
+    if png:
+        _render_png(sections)
     sections.append(damage.result())
 
     sweep = Section("sweeps", "Static contact-sweep comparison")
     sweep.blocks.extend(_sweep_figures(data))
     sections.append(sweep)
-    sections.append(_creep_section(data, snaps))
+    sections.append(_creep_section(data))
 
     scen = Section("scenario", "Scenario parameters, readings and assumptions")
     scen.blocks.append(TableBlock("readings", "Readings and assumptions (comments of the stored scenario files)",
@@ -281,6 +318,13 @@ def build_report(root, *, title: str = "wrbench report", reference_options: dict
                                   "tables came from the on-disk cache.",
                                   "(no contact model of these cases reports run facts)"))
     sections.append(scen)
+
+    if png:
+        _render_png(sections)
+    blocks, done = snapshot_figures.result()
+    snaps.add(done)                                 # the findings reuse the snapshots the figures computed
+    for sec in sections:
+        sec.blocks = [blocks[b.fig_id] if isinstance(b, _Pending) else b for b in sec.blocks]
 
     fails = Section("failures", "Failed cases")
     fails.blocks.append(TableBlock("failed", "Failed cases and their errors", T.failed_cases(data),
@@ -496,7 +540,7 @@ def write_html(report: Report, path) -> Path:
 def render_report(root, html_path=None, pdf_path=None, title: str = "wrbench report",
                   reference_options: dict | None = None) -> Report:
     """Build the report of ``root`` and write the HTML and/or PDF (default: ROOT/report.html and ROOT/report.pdf)."""
-    report = build_report(root, title=title, reference_options=reference_options)
+    report = build_report(root, title=title, reference_options=reference_options, png=bool(html_path) or not pdf_path)
     if html_path is None and pdf_path is None:
         html_path, pdf_path = Path(root) / "report.html", Path(root) / "report.pdf"
     if html_path and pdf_path:

@@ -200,6 +200,16 @@ class SnapshotCache:
                                scn.material.to_material())
         return self._geom[key]
 
+    def snapshots(self) -> dict:
+        """The finished snapshots (model patches, reference patches and tractions) by key, for :meth:`add`
+        (what a report built in another process computed; the prepared models and solutions stay here)."""
+        return {k: v for k, v in self._snaps.items() if k[0] in ("model", "ref", "creep")}
+
+    def add(self, snapshots: dict) -> None:
+        """Take snapshots :meth:`snapshots` returned (a key computed here already is kept)."""
+        for k, v in snapshots.items():
+            self._snaps.setdefault(k, v)
+
     def model(self, case, side: str, model: str | None = None, params: dict | None = None):
         model = model or case.model
         params = dict(case.manifest.get("model_params") or {}) if params is None else dict(params)

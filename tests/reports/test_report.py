@@ -2,6 +2,7 @@
 
 import base64
 import html.parser
+import os
 import re
 import sys
 from pathlib import Path
@@ -357,16 +358,21 @@ def test_creep_characterisation_section_with_the_curves_and_the_reference_tracti
     assert len(titles) == 4 and all("Fx/muN" in t and "adhesion" in t for t in titles)   # the reference's forces
 
 
-def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path):
+@pytest.mark.parametrize("png", [False, True])
+def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path, png):
     """render_report writes the PDF in a forked child while it writes the HTML (write_both); the files equal
     those of write_html then write_pdf in one process (the fixture's, from another build of the same store):
     the HTML byte for byte and every PDF page's content stream and images, the generation time masked. (The
     child draws each figure once without rendering first, as the HTML's PNGs did in one process: a figure's
-    first draw settles e.g. the limits of equal-aspect axes.)"""
+    first draw settles e.g. the limits of equal-aspect axes; with ``png`` the figures built in the parent are
+    drawn there during the build, before the child is forked, and the child does not draw them again.)"""
     pypdf = pytest.importorskip("pypdf")
     from reports.render import build_report, write_both
     out, _ = results
-    report = build_report(out, reference_options=FAST_REF)
+    report = build_report(out, reference_options=FAST_REF, png=png)
+    if png:     # the figures built in this process drawn as PNGs during the build (the child skips their first draw)
+        drawn = [f.fig_id for f in report.figures if f.drawn_in == os.getpid()]
+        assert "run1-area" in drawn and "run3-leading" in drawn and "run1-patches" not in drawn
     write_both(report, tmp_path / "r.html", tmp_path / "r.pdf")
     stamp = re.compile(rb"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\+00:00")
 
@@ -411,3 +417,38 @@ def test_a_section_built_in_a_forked_child_equals_the_one_built_here(results):
         raise ValueError("no damage today")
     with pytest.raises(ValueError, match="no damage today"):
         _Forked(boom).result()
+
+
+def test_snapshot_figures_built_in_a_forked_child_equal_the_ones_built_here(results):
+    """build_report builds the figures that solve the half-space reference at stored poses (patches, smoothing,
+    sharp-edge pressure, reference tractions) in a forked child while it builds the rest: the figures equal
+    those built in this process (same PNG bytes), and the snapshots the child computed, handed over with
+    SnapshotCache.snapshots/add, are the ones this process computes (so the findings read the same values)."""
+    from reports.data import ReportData
+    from reports.render import _Forked, _snapshot_figures
+    from reports.snapshots import SnapshotCache
+    out, report = results
+    data = ReportData(out)
+    here, snaps_here = _snapshot_figures(data, FAST_REF)
+    there, snaps_there = _Forked(_snapshot_figures, data, FAST_REF).result()
+    assert sorted(here) == sorted(there) == sorted(["run1-patches", "run2-patches", "run2-smoothing", "run2-pressure",
+                                                    "run1-traction", "run2-traction"])
+    for k in here:
+        assert (here[k].fig_id, here[k].title, here[k].caption, here[k].missing) == \
+            (there[k].fig_id, there[k].title, there[k].caption, there[k].missing)
+        assert here[k].png() == there[k].png(), k
+    # the hand-over: only finished snapshots (model and reference patches, reference tractions), keyed alike
+    assert snaps_here.keys() == snaps_there.keys() and {k[0] for k in snaps_here} <= {"model", "ref", "creep"}
+    assert any(k[0] == "ref" for k in snaps_here)
+    cache = SnapshotCache(FAST_REF)
+    cache.add(snaps_there)
+    key = next(k for k in snaps_there if k[0] == "ref")
+    _, model, run, wheelset, side, s, label = key
+    case = data.case(model, run)
+    assert cache.reference_snapshot(case, wheelset, side, s, label) is snaps_there[key]   # taken, not recomputed
+    # in the report, each placeholder was replaced by its figure, in the paper's order
+    ids = [f.fig_id for f in report.figures]
+    assert ids.index("run1-forces") < ids.index("run1-patches") < ids.index("run2-area")
+    assert ids.index("run2-patches") < ids.index("run2-smoothing") < ids.index("run2-pressure") < ids.index("run3-leading")
+    creep = next(sec for sec in report.sections if sec.sec_id == "creep")
+    assert [getattr(b, "fig_id", None) for b in creep.blocks[-2:]] == ["run1-traction", "run2-traction"]
