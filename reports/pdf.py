@@ -78,20 +78,39 @@ _PDF_DPI = 200
 
 
 def _rasterize_heavy(fig: Figure) -> None:
+    """Rasterise the heavy data artists of each axes as one raster pass.
+
+    matplotlib's mixed-mode renderer starts a figure-sized raster canvas for each run of consecutive rasterised
+    artists (its allocation is most of a PDF page's cost), so the heavy artists of an axes are moved just below
+    the lowest of their z-orders, keeping their own order: they then draw consecutively, in one pass, and the
+    light artists of that z-order (reference lines, markers) draw over them instead of between them."""
     from matplotlib.collections import Collection, QuadMesh
     from matplotlib.lines import Line2D
     for ax in fig.axes:
-        for art in ax.get_children():
+        heavy = []
+        for i, art in enumerate(ax.get_children()):
             if isinstance(art, QuadMesh):
-                heavy = True
+                is_heavy = True
             elif isinstance(art, Line2D):
-                heavy = len(art.get_xdata(orig=False)) > _PDF_RASTER_POINTS
+                is_heavy = len(art.get_xdata(orig=False)) > _PDF_RASTER_POINTS
             elif isinstance(art, Collection):
-                heavy = len(art.get_offsets()) > _PDF_RASTER_POINTS or len(art.get_paths()) > _PDF_RASTER_POINTS
+                is_heavy = len(art.get_offsets()) > _PDF_RASTER_POINTS or len(art.get_paths()) > _PDF_RASTER_POINTS
             else:
-                heavy = False
-            if heavy:
-                art.set_rasterized(True)
+                is_heavy = False
+            if is_heavy:
+                heavy.append((art.get_zorder(), i, art))
+        if not heavy:
+            continue
+        heavy.sort(key=lambda t: t[:2])            # the order they drew in (z-order, then insertion: stable sort)
+        z0 = heavy[0][0] - _Z_BELOW
+        for rank, (_, _, art) in enumerate(heavy):
+            art.set_rasterized(True)
+            art.set_zorder(z0 + rank * _Z_BELOW / (10 * len(heavy)))
+
+
+#: how far below the lowest heavy z-order of an axes its heavy artists move (far below any z-order step a figure
+#: uses, so no other artist falls between them)
+_Z_BELOW = 1e-3
 
 
 def write_pdf(report: Report, path) -> Path:
