@@ -97,7 +97,11 @@ def test_ctrl_c_stops_cleanly_and_keeps_finished_cases(tmp_path, fake_wrbench):
     cmd = fake_wrbench("run", "--models", "hertz-simple", "--runs", "run1,run3", "--jobs", "1",
                        "--out", out, "--no-sweeps", "--no-progress", "--set", "window.s_start=-5",
                        "--set", "window.s_end=5", "--set", "simulation.output_step=5e-3", seconds_per_m=0.25)
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, text=True)
+    # Ctrl-C's default action, as a terminal's foreground job has it: a job started in the background by a
+    # non-interactive shell (``make test &``, ``nohup``) inherits SIGINT ignored, and Python then never raises
+    # KeyboardInterrupt (POSIX; the run rightly goes on there)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = out / "hertz-simple" / "run1" / "manifest.json"
     t0 = time.monotonic()
     while not first.exists() and time.monotonic() - t0 < 60 and proc.poll() is None:
