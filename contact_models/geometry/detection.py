@@ -31,7 +31,7 @@ import numpy as np
 
 from ..kernel import LATERAL, ROLL, S, VERTICAL, YAW
 from ..uniform_table import bracket
-from .rail_track import BLK, rail_section, rail_section_fast
+from .rail_track import BLK, rail_section
 
 __all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "yaw_point", "separation", "separation_window",
            "intervals", "curve_interp", "curve_on_grid",
@@ -512,7 +512,7 @@ def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: 
     """:func:`detect` through :func:`separation_window`: the same interference intervals (every grid point
     with g < 0 is computed as :func:`detect` computes it), ``g`` written on ``lo:hi`` only and the curve
     buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only."""
-    sec = rail_section_fast(track, pose[S])
+    sec = rail_section(track, pose[S])
     u, zr, slope = sec[0], sec[1], sec[2]
     lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
                                   sec[7], sec[8], g, curve, work)

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..uniform_table import bracket
 
-__all__ = ["pack_rail", "rail_section", "rail_section_fast", "rail_height_at", "spline_point", "natural_spline", "spline_on_grid", "profile_section",
+__all__ = ["pack_rail", "rail_section", "rail_height_at", "spline_point", "natural_spline", "spline_on_grid", "profile_section",
            "block_max", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
 
 RT_CONSTANT, RT_POINTS, RT_GRID = 0, 1, 2
@@ -188,8 +188,17 @@ def _grid_blend(track, s, z_out, s_out):  # pragma: no cover - compiled
     return ng
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def rail_section(track, s):  # pragma: no cover - compiled
+    """The rail section at track coordinate s (:func:`_section_at`), inlined into the caller, which for the
+    constant section (the common case) takes the packed section itself: no call, no tuple of views per call."""
+    if track[0][_I_KIND] == RT_CONSTANT:
+        return track[2]
+    return _section_at(track, s)
+
+
+@numba.njit(cache=True)
+def _section_at(track, s):  # pragma: no cover - compiled
     """The rail section at track coordinate s: ``(u, z, slope, pu, pz, pM, n_points, z_blocks, slope_blocks)``.
 
     ``u`` is the uniform lateral grid of the section, ``z`` and ``slope`` its height and dz/du there;
@@ -236,15 +245,6 @@ def rail_section(track, s):  # pragma: no cover - compiled
     nb = (ng + BLK - 1) // BLK
     return (grid[0, :ng], grid[1, :ng], grid[2, :ng], pts[0, :npt], pts[1, :npt], pts[2, :npt], npt, blk[0, :nb],
             blk[1, :nb])
-
-
-@numba.njit(cache=True, inline="always")
-def rail_section_fast(track, s):  # pragma: no cover - compiled
-    """:func:`rail_section`, inlined into the caller for the constant section (the common case: no call, no
-    tuple of views built per call)."""
-    if track[0][_I_KIND] == RT_CONSTANT:
-        return track[2]
-    return rail_section(track, s)
 
 
 @numba.njit(cache=True)

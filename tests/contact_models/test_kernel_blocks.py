@@ -13,8 +13,8 @@ from contact_models.geometry.detection import (C_U, CURVE_ROWS, N_REGION, R_ANGL
                                                wheel_arrays, wheel_chunks)
 from contact_models.geometry.interference import InterferenceGeometry
 from contact_models.geometry.profiles import ConstantRail, RailSurface
-from contact_models.geometry.rail_track import (BLK, block_max, pack_rail, rail_height_at, rail_section,
-                                                rail_section_fast, spline_point)
+from contact_models.geometry.rail_track import (BLK, _section_at, block_max, pack_rail, rail_height_at,
+                                                rail_section, spline_point)
 from contact_models.kernel import PATCH_COLUMNS
 from contact_models.testing import circular_rail
 from contact_models.types import ContactPatch
@@ -86,11 +86,11 @@ def test_rail_track_grid_representation_of_any_variable_rail():
         sec = rail.section(s)
         np.testing.assert_allclose(z, sec.z_at(u), rtol=0, atol=1e-12)
         np.testing.assert_allclose(sl, sec.slope_at(u), rtol=0, atol=1e-9)
-        fast = rail_section_fast(tr, s)   # the inlined shortcut is rail_section on a variable rail too
-        assert all(np.array_equal(a, b) for a, b in zip(fast, rail_section(tr, s)))
+        fast = rail_section(tr, s)   # the inlined entry is the compiled section on a variable rail too
+        assert all(np.array_equal(a, b) for a, b in zip(fast, _section_at(tr, s)))
     const = pack_rail(ConstantRail(profile=circular_rail()), 1e-4)
     assert rail_section(const, 5.0)[0] is rail_section(const, -3.0)[0]   # one section, no work per call
-    fast = rail_section_fast(const, 5.0)   # the packed section itself
+    fast = rail_section(const, 5.0)   # the packed section itself
     assert fast[0] is const[2][0] and all(np.array_equal(a, b) for a, b in zip(fast, const[2]))
 
 

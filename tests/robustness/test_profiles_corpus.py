@@ -40,7 +40,7 @@ def _point_lines(lines: list[str]) -> list[int]:
     return [i for i in range(begin + 1, end) if lines[i].split("!")[0].strip()]
 
 
-def _refused(kind, path, line: int | None = None, words: str = "") -> SimpackFormatError:
+def assert_refused(kind, path, line: int | None = None, words: str = "") -> SimpackFormatError:
     with pytest.raises(SimpackFormatError) as ei:
         _read(kind, path)
     e = ei.value
@@ -77,7 +77,7 @@ def test_truncated(tmp_path, kind, frac):
     cut = pts[0] + int(frac * len(pts))
     begin = next(i for i, t in enumerate(lines) if t.strip() == "point.begin")
     p = _write(tmp_path, kind, lines[:cut])
-    _refused(kind, p, begin + 1, "point.begin without point.end")
+    assert_refused(kind, p, begin + 1, "point.begin without point.end")
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -85,7 +85,7 @@ def test_truncated_mid_line(tmp_path, kind):
     lines = _lines(kind)
     i = _point_lines(lines)[len(_point_lines(lines)) // 2]
     p = _write(tmp_path, kind, lines[:i] + [lines[i].split()[0]])
-    _refused(kind, p, i + 1, "expected 'y z [weight]'")
+    assert_refused(kind, p, i + 1, "expected 'y z [weight]'")
 
 
 # -- order -----------------------------------------------------------------------------------------------
@@ -99,7 +99,7 @@ def test_shuffled(tmp_path, kind, seed):
     for dst, src in zip(pts, order):
         new[dst] = lines[pts[src]]
     p = _write(tmp_path, kind, new)
-    _refused(kind, p, None, "monotonically")
+    assert_refused(kind, p, None, "monotonically")
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -111,7 +111,7 @@ def test_two_points_swapped(tmp_path, kind, where):
     a, b = pts[k], pts[k + 1]
     lines[a], lines[b] = lines[b], lines[a]
     p = _write(tmp_path, kind, lines)
-    e = _refused(kind, p, None, "monotonically")
+    e = assert_refused(kind, p, None, "monotonically")
     assert e.line in (a + 1, b + 1, pts[k + 2] + 1)    # at the swap
 
 
@@ -123,7 +123,7 @@ def test_vertical_step(tmp_path, kind):
     y, z = lines[i].split()[:2]
     lines.insert(i + 1, f"{y} {float(z) + 0.5:.6f}")
     p = _write(tmp_path, kind, lines)
-    _refused(kind, p, i + 2, "vertical step")
+    assert_refused(kind, p, i + 2, "vertical step")
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -148,7 +148,7 @@ def test_non_finite_or_not_a_number(tmp_path, kind, col, bad):
     parts[col] = bad
     lines[i] = "  ".join(parts)
     p = _write(tmp_path, kind, lines)
-    _refused(kind, p, i + 1, bad)
+    assert_refused(kind, p, i + 1, bad)
 
 
 # -- settings: units, mirrors, processing ---------------------------------------------------------------
@@ -179,12 +179,12 @@ def _set(lines, key, value):
 ])
 def test_bad_settings(tmp_path, kind, key, value, words):
     p = _write(tmp_path, kind, _set(_lines(kind), key, value))
-    _refused(kind, p, None, words)
+    assert_refused(kind, p, None, words)
 
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_folded_size_in_metres_is_named(tmp_path, kind):
-    e = _refused(kind, _write(tmp_path, kind, _set(_lines(kind), "units.len.f", "1")), None, "PLAUSIBLE_SIZE")
+    e = assert_refused(kind, _write(tmp_path, kind, _set(_lines(kind), "units.len.f", "1")), None, "PLAUSIBLE_SIZE")
     assert "check units.len.f" in str(e)
 
 
@@ -204,7 +204,7 @@ def test_wrong_kind_names_what_was_expected(given, expected):
 def test_bad_header_type(tmp_path, kind, type_value, words):
     lines = [re.sub(r"type\s*=\s*[01]", f"type = {type_value}", t, count=1) if "0=rail" in t else t
              for t in _lines(kind)]
-    _refused(kind, _write(tmp_path, kind, lines), None, words)
+    assert_refused(kind, _write(tmp_path, kind, lines), None, words)
 
 
 # -- the file itself -----------------------------------------------------------------------------------
@@ -217,32 +217,32 @@ def test_bad_file(tmp_path, kind, what):
     p = tmp_path / FILES[kind].name
     if what == "binary":
         p.write_bytes(bytes(range(256)) * 8)
-        _refused(kind, p, None, "binary data")
+        assert_refused(kind, p, None, "binary data")
     elif what == "gzip":
         import gzip
         p.write_bytes(gzip.compress(FILES[kind].read_bytes()))
-        _refused(kind, p, None, "")
+        assert_refused(kind, p, None, "")
     elif what == "utf-16":
         p.write_bytes(FILES[kind].read_text().encode("utf-16"))
-        _refused(kind, p, None, "binary data")
+        assert_refused(kind, p, None, "binary data")
     elif what == "empty":
         p.write_text("")
-        _refused(kind, p, None, "no 'type = 0|1'")
+        assert_refused(kind, p, None, "no 'type = 0|1'")
     elif what == "no-header":
-        _refused(kind, _write(tmp_path, kind, [t for t in lines if "0=rail" not in t]), None, "no 'type = 0|1'")
+        assert_refused(kind, _write(tmp_path, kind, [t for t in lines if "0=rail" not in t]), None, "no 'type = 0|1'")
     elif what == "no-points":
-        _refused(kind, _write(tmp_path, kind, [t for i, t in enumerate(lines) if i not in pts]), None,
+        assert_refused(kind, _write(tmp_path, kind, [t for i, t in enumerate(lines) if i not in pts]), None,
                  "at least 4 points between point.begin and point.end, got 0")
     elif what == "three-points":
         keep = set(pts[:3])
-        _refused(kind, _write(tmp_path, kind, [t for i, t in enumerate(lines) if i not in pts or i in keep]),
+        assert_refused(kind, _write(tmp_path, kind, [t for i, t in enumerate(lines) if i not in pts or i in keep]),
                  None, "and point.end, got 3")
     elif what == "two-point-blocks":
         end = next(i for i, t in enumerate(lines) if t.strip() == "point.end")
-        _refused(kind, _write(tmp_path, kind, lines[:end + 1] + ["point.begin", "1 2", "point.end"]), end + 2,
+        assert_refused(kind, _write(tmp_path, kind, lines[:end + 1] + ["point.begin", "1 2", "point.end"]), end + 2,
                  "a second point.begin")
     elif what == "end-without-begin":
-        _refused(kind, _write(tmp_path, kind, ["point.end"] + lines), 1, "point.end without point.begin")
+        assert_refused(kind, _write(tmp_path, kind, ["point.end"] + lines), 1, "point.end without point.begin")
     else:  # a non-UTF-8 byte in a comment is harmless: the file reads the same
         assert what == "latin-1-comment"
         p.write_bytes(FILES[kind].read_bytes().replace(b"! File Name", b"! Fil\xe9 Name", 1))
@@ -255,8 +255,8 @@ def test_huge_file(tmp_path):
     p = tmp_path / "huge.prr"
     with open(p, "wb") as fh:       # sparse: no disk space used
         fh.truncate(MAX_FILE_BYTES + 1)
-    _refused("rail", p, None, "MAX_FILE_BYTES")
+    assert_refused("rail", p, None, "MAX_FILE_BYTES")
 
 
 def test_missing_file(tmp_path):
-    _refused("rail", tmp_path / "nope.prr", None, "cannot read")
+    assert_refused("rail", tmp_path / "nope.prr", None, "cannot read")

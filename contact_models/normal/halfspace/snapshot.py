@@ -331,7 +331,7 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
     """The fine levels (an intermediate resolution, ``cells``, optional doublings), each from the previous one;
     at ``cells`` and above, a level is solved again with finer lateral cells while the sharp-curvature rule
     (:mod:`.resolution`) asks for them (the first such pass sized from ``warm`` and started from its pressure
-    where it has a refined grid for the group: :func:`_warm_refinement`). Returns ``(grids, solution, area
+    where it has a refined grid for the group: :func:`~.resolution.warm_caps`). Returns ``(grids, solution, area
     change, base)``, ``base`` the ``(grids, solution)`` of the last level before that refinement (None without
     one). ``edge=False`` leaves the refinement out; ``done``, the ``(grids, solution)`` this function returned
     with ``edge=False`` and ``max_refinements = 0``, is the ``cells`` level's first solve (not solved again)."""
@@ -373,7 +373,7 @@ def _fine(geom, groups, live, grids_c, sol_c, res: "_Resolution", material, vloa
                 base = (grids, sol)
                 if warm is not None and n == cells:
                     src = warm_caps(geom, live, grids, sol.pressures, boxes, n, finer, warm, material.E_star,
-                                           res.edge_cells)
+                                    res.edge_cells)
             caps.update(finer)
         area = sum(g.dx * g.ds * np.count_nonzero(p > 0) for g, p in zip(grids, sol.pressures))
         fine = (grids, sol)
