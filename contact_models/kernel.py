@@ -20,7 +20,10 @@ The kernel
     the patch, so 3-D contact on a crossing nose fits this signature.
 ``data``
     whatever the model packed once in ``prepare`` (a tuple of NumPy arrays and
-    scalars: parameters, tables, work buffers), opaque to the caller.
+    scalars: parameters, tables, work buffers), opaque to the caller. The built-in
+    kernels pass an arena (:mod:`contact_models.arena`: ``(F, G, I, H)``, one buffer
+    per dtype and a header), the same type for every model, so that the compiled
+    callers compile once for all of them and quickly.
 ``out``
     float64 array ``(max_patches, N_PATCH)``; row ``k`` receives patch ``k`` in the
     columns :data:`PATCH_COLUMNS` (every scalar field of

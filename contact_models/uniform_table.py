@@ -11,7 +11,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["UniformTable", "table_lookup", "interp_sorted", "bracket"]
+from .arena import f2, fs
+
+__all__ = ["UniformTable", "table_lookup", "table_view", "interp_sorted", "bracket"]
 
 
 class UniformTable:
@@ -89,3 +91,9 @@ def interp_sorted(xp, fp, x):  # pragma: no cover - compiled
         return fp[n - 1]
     lo = bracket(xp, 0, n, x)
     return fp[lo] + (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo]) * (x - xp[lo])
+
+
+@numba.njit(cache=True, inline="always")
+def table_view(F, H, k):  # pragma: no cover - compiled
+    """(a :attr:`UniformTable.packed` tuple packed in a kernel's arena from leaf k on, the next leaf)."""
+    return (fs(F, H, k), fs(F, H, k + 1), f2(F, H, k + 2)), k + 3

@@ -29,11 +29,12 @@ import math
 import numba
 import numpy as np
 
+from ..arena import f1, fs, iv
 from ..kernel import LATERAL, ROLL, S, VERTICAL, YAW
 from ..uniform_table import bracket
 from .rail_track import BLK, rail_section
 
-__all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "yaw_point", "separation", "separation_window",
+__all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "wheel_view", "chunks_view", "yaw_point", "separation", "separation_window",
            "intervals", "curve_interp", "curve_on_grid",
            "grid_lerp", "normal_overlap",
            "parabolic_min", "parabolic_max", "root_near",
@@ -530,3 +531,16 @@ def detect(pose, wheel, track, g, curve, regs):  # pragma: no cover - compiled
     lo, hi, m = separation(wheel, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope, g, curve)
     nr = intervals(g, lo, hi, u, zr, slope, curve, m, pose[YAW], regs) if m > 0 else 0
     return sec, lo, hi, m, nr
+
+
+# -- the packed forms rebuilt from a kernel's arena (contact_models.arena), mirroring the packers above --------
+@numba.njit(cache=True, inline="always")
+def wheel_view(F, H, k):  # pragma: no cover - compiled
+    """(the :func:`wheel_arrays` tuple packed from leaf k on, the next leaf)."""
+    return (f1(F, H, k), f1(F, H, k + 1), f1(F, H, k + 2), fs(F, H, k + 3), fs(F, H, k + 4)), k + 5
+
+
+@numba.njit(cache=True, inline="always")
+def chunks_view(F, I, H, k):  # pragma: no cover - compiled
+    """(the :func:`wheel_chunks` tuple packed from leaf k on, the next leaf)."""
+    return (iv(I, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3)), k + 4

@@ -27,10 +27,11 @@ import math
 import numba
 import numpy as np
 
+from ..arena import f1, f2, f5, i1, iv
 from ..uniform_table import bracket
 
 __all__ = ["pack_rail", "rail_section", "rail_height_at", "spline_point", "natural_spline", "spline_on_grid", "profile_section",
-           "block_max", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
+           "block_max", "section_view", "track_view", "N_SECTION_LEAVES", "N_TRACK_LEAVES", "BLK", "RT_CONSTANT", "RT_POINTS", "RT_GRID"]
 
 RT_CONSTANT, RT_POINTS, RT_GRID = 0, 1, 2
 # ints: kind, number of segments, cubic (1) or linear (0) in s, grid points of the constant section
@@ -367,3 +368,26 @@ def _assemble(kind, s_lo, s_hi, du, base, segs, cubic, grid, max_grid, max_pts) 
     work = (np.array([math.nan, 0.0, 0.0]), np.zeros((3, mg)), np.zeros((3, mp_all)), np.zeros((2, mp_all)),
             np.zeros((3, mp_all)), np.zeros((2, (mg + BLK - 1) // BLK)))
     return (ints, flt, base, knots, nk, npt, coef, gs, gz, gsl, work, gu)
+
+
+# -- the packed forms rebuilt from a kernel's arena (contact_models.arena), mirroring the packers above --------
+#: Leaves of a :func:`profile_section` tuple and of a :func:`pack_rail` tuple.
+N_SECTION_LEAVES = 9
+N_TRACK_LEAVES = 25
+
+
+@numba.njit(cache=True, inline="always")
+def section_view(F, I, H, k):  # pragma: no cover - compiled
+    """(the :func:`profile_section` tuple packed from leaf k on, the next leaf)."""
+    return ((f1(F, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3), f1(F, H, k + 4), f1(F, H, k + 5),
+             iv(I, H, k + 6), f1(F, H, k + 7), f1(F, H, k + 8)), k + N_SECTION_LEAVES)
+
+
+@numba.njit(cache=True, inline="always")
+def track_view(F, I, H, k):  # pragma: no cover - compiled
+    """(the :func:`pack_rail` tuple packed from leaf k on, the next leaf)."""
+    base, j = section_view(F, I, H, k + 2)
+    work = (f1(F, H, j + 7), f2(F, H, j + 8), f2(F, H, j + 9), f2(F, H, j + 10), f2(F, H, j + 11),
+            f2(F, H, j + 12))
+    return ((i1(I, H, k), f1(F, H, k + 1), base, f2(F, H, j), i1(I, H, j + 1), i1(I, H, j + 2), f5(F, H, j + 3),
+             f1(F, H, j + 4), f2(F, H, j + 5), f2(F, H, j + 6), work, f1(F, H, j + 13)), k + N_TRACK_LEAVES)

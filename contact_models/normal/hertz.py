@@ -38,6 +38,7 @@ import numba
 from scipy.special import ellipe, ellipk
 
 from contact_models.types import Material, PoseError
+from contact_models.arena import f1
 from contact_models.uniform_table import bracket
 
 __all__ = [
@@ -45,6 +46,7 @@ __all__ = [
     "hertz_coefficients",
     "hertz_coefficients_fast",
     "hertz_table",
+    "hertz_table_view",
     "hertz_mnr_tabulated",
     "hertz_shape_ratio",
     "hertz_contact",
@@ -199,6 +201,12 @@ def hertz_table():
     """The interpolation table of :func:`hertz_coefficients_fast`: ``(ln ratio, ln m, ln n, ln r)``, four
     arrays of 2049 points (semi-axis ratios 1e-6..1), for :func:`hertz_mnr_tabulated` in compiled kernels."""
     return _fast_table()
+
+
+@numba.njit(cache=True, inline="always")
+def hertz_table_view(F, H, k):  # pragma: no cover - compiled
+    """(the :func:`hertz_table` tuple packed in a kernel's arena from leaf k on, the next leaf)."""
+    return (f1(F, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3)), k + 4
 
 
 @numba.njit(cache=True)

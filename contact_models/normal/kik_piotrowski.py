@@ -69,11 +69,12 @@ import numba
 import numpy as np
 from scipy.special import ellipe, ellipkm1
 
+from ..arena import f1, fs
 from ..geometry.interference import InterferenceRegion, Separation
 from ..types import Material
 
 __all__ = ["KPPatch", "KPSolution", "kik_piotrowski", "strip_influence", "strip_influence_fast", "line_kernel",
-           "influence_at", "influence_J", "kernel_table"]
+           "influence_at", "influence_J", "kernel_table", "kernel_table_view"]
 
 
 def line_kernel(L, d):
@@ -176,6 +177,12 @@ def kernel_table():
     """``(x0, hx, tab)``: the J/L table over ln(d/L) as :func:`influence_at` reads it."""
     x, j = _kernel_table()
     return float(x[0]), float(x[1] - x[0]), np.ascontiguousarray(j, dtype=float)
+
+
+@numba.njit(cache=True, inline="always")
+def kernel_table_view(F, H, k):  # pragma: no cover - compiled
+    """(the :func:`kernel_table` tuple packed in a kernel's arena from leaf k on, the next leaf)."""
+    return (fs(F, H, k), fs(F, H, k + 1), f1(F, H, k + 2)), k + 3
 
 
 def strip_influence_fast(y, L, w, targets):

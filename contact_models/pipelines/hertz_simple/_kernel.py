@@ -21,12 +21,14 @@ import math
 import numba
 import numpy as np
 
-from ...geometry.detection import CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_U, R_UW, R_Z, detect_window, wheel_chunks
-from ...geometry.rail_track import spline_point
+from ...arena import arena, f1, f2
+from ...geometry.detection import (CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_U, R_UW, R_Z, chunks_view,
+                                   detect_window, wheel_chunks, wheel_view)
+from ...geometry.rail_track import spline_point, track_view
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL_RATE, SPEED, SPIN, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, YAW, YAW_RATE, Z_RAIL)
-from ...normal.hertz import hertz_mnr_tabulated
-from ...uniform_table import table_lookup
+from ...normal.hertz import hertz_mnr_tabulated, hertz_table_view
+from ...uniform_table import table_lookup, table_view
 
 __all__ = ["pack", "hertz_simple_kernel", "MAX_PATCHES", "ERRORS"]
 
@@ -42,7 +44,7 @@ N_PRM = 7
 
 
 def pack(model, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, n_grid: int) -> tuple:
-    """The kernel's ``data`` for a prepared :class:`~.model.HertzSimple`."""
+    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.HertzSimple`."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_BFLOOR], prm[P_DAMP], prm[P_CREEP] = model.b_floor, model.damping, float(bool(model.creep))
@@ -51,7 +53,7 @@ def pack(model, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, n_grid: int)
     chunks = wheel_chunks(wheel_arrays)
     work = (np.zeros(n_grid), np.zeros((CURVE_ROWS, wheel_arrays[0].size)), np.zeros((MAX_PATCHES, N_REGION)),
             np.zeros((2, chunks[1].size + 1)))
-    return (prm, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, work, chunks)
+    return arena((prm, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, work, chunks))
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -141,10 +143,25 @@ def _patch(reg, pose, sec, prm, hertz, kal, wheel_tab, rail_k, o):  # pragma: no
     return True
 
 
+@numba.njit(cache=True, inline="always")
+def unpack(data):  # pragma: no cover - compiled
+    """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
+    F, _, I, H = data
+    wheel, k = wheel_view(F, H, 1)
+    track, k = track_view(F, I, H, k)
+    hertz, k = hertz_table_view(F, H, k)
+    kal, k = table_view(F, H, k)
+    wheel_tab, k = table_view(F, H, k)
+    rail_k, k = table_view(F, H, k)
+    work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2), f2(F, H, k + 3))
+    chunks, _ = chunks_view(F, I, H, k + 4)
+    return f1(F, H, 0), wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks
+
+
 @numba.njit(cache=True, error_model="numpy")
 def hertz_simple_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): hertz-simple for one wheel (contract of :mod:`contact_models.kernel`)."""
-    prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks = data
+    prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks = unpack(data)
     g, curve, regs, bound = work
     sec, _, _, _, nr = detect_window(pose, wheel, chunks, track, g, curve, regs, bound)
     if nr < 0:

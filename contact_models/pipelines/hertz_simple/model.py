@@ -157,8 +157,9 @@ class HertzSimple(ContactModel):
                                                      self.wheel.curvature_at(uw)]))
         track = pack_rail(self.rail, step)
         n_grid = max(int(track[10][1].shape[1]), int(track[2][0].size), self._ig.u.size)
-        self._data = pack(self, wheel_arrays(self._ig), track, hertz_table(), self._kalker_tab.packed,
-                          self._wheel_tab.packed, self._rail_k.packed, n_grid)
+        self._packed = pack(self, wheel_arrays(self._ig), track, hertz_table(), self._kalker_tab.packed,
+                            self._wheel_tab.packed, self._rail_k.packed, n_grid)
+        self._data = self._packed.data
         self._row = np.zeros(N_POSE)
         self._buf = np.zeros((MAX_PATCHES, N_PATCH))
         self._evaluate_compiled(WheelRailPose(s=self.rail.s_range[0], vertical=-1e-5))  # compile or load now

@@ -21,16 +21,18 @@ import math
 import numba
 import numpy as np
 
+from ...arena import arena, f1, f2, f3, i1
 from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_RADIUS,
-                                   R_START, R_STOP, R_U, R_UW, R_Z, curve_interp, curve_on_grid, detect_window,
-                                   wheel_chunks)
+                                   R_START, R_STOP, R_U, R_UW, R_Z, chunks_view, curve_interp, curve_on_grid,
+                                   detect_window, wheel_chunks, wheel_view)
 from ...geometry.kinematics import point_slip, pose_trig
-from ...geometry.rail_track import rail_height_at
+from ...geometry.rail_track import rail_height_at, track_view
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
                        VERTICAL, XI, Y_RAIL, Y_WHEEL, YAW, Z_RAIL)
-from ...normal.kik_piotrowski import influence_at
+from ...normal.kik_piotrowski import influence_at, kernel_table_view
 from ...tangential.fastsim import (FB_ADH, FB_G0, FB_H, FB_ROWS, FB_SP, FB_SX, FB_SXY, FB_SY, FB_WX, FB_WY, FB_XLE,
                                    bound_shape, fastsim_batch, tabulated_flexibilities)
+from ...uniform_table import table_view
 
 __all__ = ["pack", "kp_fastsim_kernel", "fastsim_cells", "creep_strips", "MAX_PATCHES", "MAX_REGIONS", "ERRORS"]
 
@@ -52,7 +54,7 @@ _RISE_H = 1e-3  # forward difference of the rail's rise along s [m]
 
 
 def pack(model, wheel_arrays: tuple, track: tuple, kptab: tuple, kal: tuple, n_grid: int, outline: bool) -> tuple:
-    """The kernel's ``data`` for a prepared :class:`~.model.KPFastsim` (see the module docstring)."""
+    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.KPFastsim` (see the module docstring)."""
     mat = model.material
     rail = model.rail
     prm = np.zeros(N_PRM)
@@ -69,7 +71,7 @@ def pack(model, wheel_arrays: tuple, track: tuple, kptab: tuple, kal: tuple, n_g
             np.zeros((N_WORK, max(n_grid, int(model.cells_x) + 1))),
             np.zeros((MAX_PATCHES, 2 * n_grid + 1 if outline else 1, 2)),
             np.zeros(MAX_PATCHES, dtype=np.int64), np.zeros((2, chunks[1].size + 1)), np.zeros((FB_ROWS, n_grid)))
-    return (prm, wheel_arrays, track, kptab, kal, work, chunks)
+    return arena((prm, wheel_arrays, track, kptab, kal, work, chunks))
 
 
 @numba.njit(cache=True)
@@ -326,10 +328,24 @@ def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_r
     return npt
 
 
+@numba.njit(cache=True, inline="always")
+def unpack(data):  # pragma: no cover - compiled
+    """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
+    F, _, I, H = data
+    wheel, k = wheel_view(F, H, 1)
+    track, k = track_view(F, I, H, k)
+    kptab, k = kernel_table_view(F, H, k)
+    kal, k = table_view(F, H, k)
+    work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2), f2(F, H, k + 3), f3(F, H, k + 4), i1(I, H, k + 5),
+            f2(F, H, k + 6), f2(F, H, k + 7))
+    chunks, _ = chunks_view(F, I, H, k + 8)
+    return f1(F, H, 0), wheel, track, kptab, kal, work, chunks
+
+
 @numba.njit(cache=True)
 def kp_fastsim_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): kp-fastsim for one wheel (contract of :mod:`contact_models.kernel`)."""
-    prm, wheel, track, kptab, kal, work, chunks = data
+    prm, wheel, track, kptab, kal, work, chunks = unpack(data)
     g, curve, regs, strips, ol, ol_n, bound, fb = work
     sec, _, _, m, nr = detect_window(pose, wheel, chunks, track, g, curve, regs, bound)
     if nr < 0:

@@ -242,8 +242,9 @@ class KPFastsim(ContactModel):
         geo = self._sections.base
         track = pack_rail(self.rail, self.grid_step)
         n_grid = max(int(track[10][1].shape[1]), int(track[2][0].size), geo.u.size)
-        self._data = pack(self, wheel_arrays(geo), track, kernel_table(), self._kalker.packed, n_grid,
-                          bool(self.outline))
+        self._packed = pack(self, wheel_arrays(geo), track, kernel_table(), self._kalker.packed, n_grid,
+                            bool(self.outline))
+        self._data = self._packed.data
         self._row = np.zeros(N_POSE)
         self._buf = np.zeros((MAX_PATCHES, N_PATCH))
         # compile (or load from Numba's disk cache) now, so that the first evaluate is not charged for it
@@ -277,7 +278,7 @@ class KPFastsim(ContactModel):
         if n == 0:
             return ContactResult(patches=())
         if self.outline:
-            ol, ol_n = self._data[5][4], self._data[5][5]
+            ol, ol_n = self._packed.tree[5][4], self._packed.tree[5][5]
             return ContactResult(patches=patches_from_rows(buf, n, outline=[ol[k, :ol_n[k]].copy() for k in range(n)]))
         return ContactResult(patches=patches_from_rows(buf, n))
 

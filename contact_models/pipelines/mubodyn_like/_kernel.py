@@ -18,15 +18,16 @@ import math
 import numba
 import numpy as np
 
+from ...arena import arena, f1, f2, f3, i1
 from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_START, R_STOP, _interp_grid,
                                    curve_interp, curve_on_grid, detect, grid_lerp, normal_overlap, parabolic_max,
-                                   root_near)
+                                   root_near, wheel_view)
 from ...geometry.kinematics import point_slip, pose_trig
-from ...geometry.rail_track import rail_height_at, spline_point
+from ...geometry.rail_track import rail_height_at, section_view, spline_point, track_view
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
                        VERTICAL, XI, Y_RAIL, Y_WHEEL, YAW, Z_RAIL)
 from ...normal.dissipation import restitution_force_nb
-from ...normal.hertz import hertz_mnr_tabulated
+from ...normal.hertz import hertz_mnr_tabulated, hertz_table_view
 from ...normal.kp_per_maximum import (MAX_PEAKS, MP_AREA, MP_BASIN, MP_OWN_AREA, MP_OWN_WIDTH, MP_PARENT, MP_PEAK,
                                       MP_THRESHOLD, MP_WEIGHT, MP_WIDTH, N_MP, kp_per_maximum)
 from ...tangential.polach import polach_forces_nb
@@ -48,7 +49,7 @@ _RISE_H = 1e-3
 
 
 def pack(model, wheel_arrays, track, hertz, wheel_spline, n_grid: int) -> tuple:
-    """The kernel's ``data`` for a prepared :class:`~.model.MubodynLike`."""
+    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.MubodynLike`."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_EPS], prm[P_CE], prm[P_N], prm[P_V0] = model.eps, model.c_e, model.n, model.v0
@@ -68,7 +69,7 @@ def pack(model, wheel_arrays, track, hertz, wheel_spline, n_grid: int) -> tuple:
             np.zeros((MAX_PATCHES, N_PT)), np.zeros(MAX_PATCHES), np.zeros(MAX_PATCHES),  # points, n_sep, total
             np.zeros((MAX_PATCHES, 2 * n_grid + 1, 2)), np.zeros(MAX_PATCHES, dtype=np.int64),
             np.zeros((MAX_PATCHES, n_grid)))     # outline, its length, pressure amplitude c w of its strips
-    return (prm, wheel_arrays, track, hertz, wheel_spline, work)
+    return arena((prm, wheel_arrays, track, hertz, wheel_spline, work))
 
 
 @numba.njit(cache=True)
@@ -125,10 +126,26 @@ def _point(mp, u, zr, slope, a0, d, F, n, curve, m, pose, trig, prm, track, pt):
     pt[PT_XI], pt[PT_ETA], pt[PT_SPIN], pt[PT_RC] = xi, eta, spin, R_c
 
 
+@numba.njit(cache=True, inline="always")
+def unpack(data):  # pragma: no cover - compiled
+    """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
+    F, _, I, H = data
+    wheel, k = wheel_view(F, H, 1)
+    track, k = track_view(F, I, H, k)
+    hertz, k = hertz_table_view(F, H, k)
+    wheel_spline, k = section_view(F, I, H, k)
+    work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2),
+            f1(F, H, k + 3), f1(F, H, k + 4), f1(F, H, k + 5), f1(F, H, k + 6), f1(F, H, k + 7), f1(F, H, k + 8),
+            f1(F, H, k + 9), f1(F, H, k + 10), f1(F, H, k + 11),
+            f2(F, H, k + 12), f2(F, H, k + 13), f1(F, H, k + 14), f1(F, H, k + 15), f1(F, H, k + 16), f1(F, H, k + 17),
+            f2(F, H, k + 18), f1(F, H, k + 19), f1(F, H, k + 20), f3(F, H, k + 21), i1(I, H, k + 22), f2(F, H, k + 23))
+    return f1(F, H, 0), wheel, track, hertz, wheel_spline, work
+
+
 @numba.njit(cache=True)
 def mubodyn_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): mubodyn-like for one wheel (contract of :mod:`contact_models.kernel`)."""
-    prm, wheel, track, hertz, wheel_spline, work = data
+    prm, wheel, track, hertz, wheel_spline, work = unpack(data)
     (g, curve, regs, d, uh, F, W, dW, R, gam, Rg, dxg, mp, member, L, cw, La2, t_strip, pts, n_sep, total,
      ol, ol_n, pamp) = work
     sec, lo, hi, m, nr = detect(pose, wheel, track, g, curve, regs)

@@ -238,7 +238,8 @@ class MubodynLike(ContactModel):
         track = pack_rail(self.rail, self.grid_step)
         n_grid = max(int(track[10][1].shape[1]), int(track[2][0].size), self._geo0.u.size)
         wheel_spline = profile_section(self.wheel, self.grid_step)
-        self._data = pack(self, wheel_arrays(self._geo0), track, hertz_table(), wheel_spline, n_grid)
+        self._packed = pack(self, wheel_arrays(self._geo0), track, hertz_table(), wheel_spline, n_grid)
+        self._data = self._packed.data
         self._row = np.zeros(N_POSE)
         self._buf = np.zeros((MAX_PATCHES, N_PATCH))
         self._evaluate_compiled(WheelRailPose(s=self.rail.s_range[0], vertical=-1e-5))  # compile or load now
@@ -255,7 +256,7 @@ class MubodynLike(ContactModel):
             raise PoseError(ERRORS.get(n, f"mubodyn-like: kernel error {n}"))
         if n == 0:
             return ContactResult(patches=())
-        work = self._data[5]
+        work = self._packed.tree[5]
         ol, ol_n, pamp = work[-3], work[-2], work[-1]
         outlines = [ol[k, :ol_n[k]].copy() for k in range(n)]
         pressures = [None] * n

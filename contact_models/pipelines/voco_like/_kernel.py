@@ -19,10 +19,11 @@ import math
 import numba
 import numpy as np
 
+from ...arena import arena, f1, f2, f3, g1, i1, i2
 from ...geometry.kinematics import pose_trig
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL, S, SPEED, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, Z_RAIL)
-from ...uniform_table import bracket
+from ...uniform_table import bracket, table_view
 from ...tangential.fastsim import FB_ROWS, bound_shape
 from ._strips import (DEPTH_MARGIN, N_STRIP_ROWS, S_C, S_CS, S_CW, S_CZ, S_DELTA, S_ETA, S_FN, S_HA, S_K, S_PHI,
                       S_SHAPE, S_SL, S_SN, S_W, S_WK, S_WSUM, S_XI, S_Z, S_ZR, argmin, candidates,
@@ -52,7 +53,7 @@ N_TOTALS = 5
 
 
 def pack(model, tab, kal: tuple) -> tuple:
-    """The kernel's ``data`` for a prepared :class:`~.model.VocoLike` on its tables ``tab``."""
+    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.VocoLike` on its tables ``tab``."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_KZ] = -1.0 if model.K_z is None else float(model.K_z)
@@ -73,7 +74,7 @@ def pack(model, tab, kal: tuple) -> tuple:
     work = (np.zeros((N_STRIP_ROWS, max(nmax, int(model.cells_x) + 1))),
             np.zeros((MAX_PATCHES, 2 * nmax + 1 if model.outline else 1, 2)), np.zeros(MAX_PATCHES, dtype=np.int64),
             np.zeros(N_TOTALS), np.zeros((4, 4)), np.zeros((2, nmax), dtype=np.int64), np.zeros((FB_ROWS, nmax)))
-    return (prm, tabs, work)
+    return arena((prm, tabs, work))
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -179,12 +180,23 @@ def _lateral_balance(pose, tabs, prm, k0, k1, ws, ds_nodes, y_eff, mcorr):  # pr
     return yc, Q, zd, zdd
 
 
+@numba.njit(cache=True, inline="always")
+def unpack(data):  # pragma: no cover - compiled
+    """``(prm, tabs, work)`` of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
+    F, G, I, H = data
+    kal, _ = table_view(F, H, 14)
+    tabs = (f1(F, H, 1), f2(F, H, 2), f2(F, H, 3), f2(F, H, 4), f2(F, H, 5), i2(I, H, 6), i2(I, H, 7), i2(I, H, 8),
+            g1(G, H, 9), g1(G, H, 10), g1(G, H, 11), f2(F, H, 12), f2(F, H, 13), kal)
+    work = (f2(F, H, 17), f3(F, H, 18), i1(I, H, 19), f1(F, H, 20), f2(F, H, 21), i2(I, H, 22), f2(F, H, 23))
+    return f1(F, H, 0), tabs, work
+
+
 @numba.njit(cache=True, error_model="numpy", _nrt=False)
 def voco_kernel(pose, data, out):  # pragma: no cover - compiled
     """n = kernel(pose, data, out): voco-like for one wheel (contract of :mod:`contact_models.kernel`).
 
     Compiled without reference counting (``_nrt=False``, see :mod:`._strips`): it must allocate no array."""
-    prm, tabs, work = data
+    prm, tabs, work = unpack(data)
     st, ol, ol_n, tot, nd, iw, fb = work
     y_w = pose[LATERAL]
     if not (prm[P_YLO] <= y_w <= prm[P_YHI]):

@@ -319,7 +319,8 @@ class VocoLike(ContactModel):
 
     def _set_tables(self, tab: VocoTables) -> None:
         self.tables = tab
-        self._data = pack(self, tab, self._kal)
+        self._packed = pack(self, tab, self._kal)
+        self._data = self._packed.data
 
     def extend(self, lateral: float) -> bool:
         """Tabulate the lateral positions up to ``lateral`` [m] (and 5 mm beyond); False if not allowed.
@@ -385,7 +386,7 @@ class VocoLike(ContactModel):
         info = {"cache_hit": self.cache_hit}
         if n == 0:
             return ContactResult(patches=(), info=info)
-        work = self._data[2]
+        work = self._packed.tree[2]
         tot = work[3]
         if self.outline:
             ol, ol_n = work[1], work[2]
