@@ -1,4 +1,4 @@
-"""A kernel's data in three arrays: the compact form of :mod:`contact_models.kernel`'s ``data``.
+"""A kernel's data in four arrays: the compact form of :mod:`contact_models.kernel`'s ``data``.
 
 A model packs its parameters, tables and work buffers as a tree of tuples (NumPy float64, float32
 and int64 arrays, Python floats and ints). Passed as it is, that tree is a Numba tuple of 25-70
@@ -10,10 +10,11 @@ three-function caller chain of four kernels takes 0.3 s to compile for 2 arrays 
 
 :func:`arena` copies the tree's leaves into one float64 buffer ``F``, one float32 buffer ``G`` and
 one int64 buffer ``I`` and describes them in a header ``H``; the kernel's ``data`` is
-``(F, G, I, H)``, the same Numba type for every model, so the callers compile once for all of them. The kernel rebuilds the tree it
-needs at its top with the accessors below (views into ``F`` and ``I``: no copy, no allocation;
-inlined, so unused leaves cost nothing), each building block next to its packer
-(:func:`~contact_models.geometry.rail_track.track_view` beside ``pack_rail``, and so on).
+``(F, G, I, H)``, the same Numba type for every model, so the callers compile once for all of them.
+The kernel rebuilds the tree it needs at its top with the accessors below (views into the buffers:
+no copy, no allocation, no check; inlined), the view of each building block's packed form next to its
+packer (:func:`~contact_models.geometry.rail_track.track_view` beside ``pack_rail``, and so on).
+Measured per call (pytest-benchmark, Run 1): within 0-4 % of the tuple it replaces.
 
 The leaves are numbered depth first; leaf ``k`` has header row ``H[k] = (offset, size, ndim,
 shape[0], ..., shape[4])``. :attr:`Arena.tree` is the same tree as views into the buffers, for
@@ -129,7 +130,8 @@ def _view(typingctx, buf, offset, shape):
     def codegen(context, builder, sig, args):
         src = make_array(sig.args[0])(context, builder, args[0])
         intp = context.get_value_type(types.intp)
-        dims = [builder.sext(d, intp) if d.type.width < intp.width else d for d in cgutils.unpack_tuple(builder, args[2], ndim)]
+        dims = [builder.sext(d, intp) if d.type.width < intp.width else d
+                for d in cgutils.unpack_tuple(builder, args[2], ndim)]
         itemsize = context.get_constant(types.intp, context.get_abi_sizeof(context.get_data_type(buf.dtype)))
         strides = [itemsize]
         for d in reversed(dims[1:]):

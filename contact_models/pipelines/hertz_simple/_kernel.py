@@ -3,7 +3,8 @@ saturated by Shen-Hedrick-Elkins (method: :mod:`.model`). Composed from
 :mod:`contact_models.geometry.detection`, :mod:`~contact_models.geometry.rail_track`, the Hertz table of
 :mod:`contact_models.normal.hertz` and the Kalker table of :mod:`contact_models.tangential.kalker`.
 
-``data`` (built by :func:`pack`): ``(prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks)``: ``prm``
+``data`` (built by :func:`pack` as an arena of :mod:`contact_models.arena`;
+:func:`unpack` rebuilds it): ``(prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks)``: ``prm``
 indexed by ``P_*``, ``hertz`` = :func:`~contact_models.normal.hertz.hertz_table`, ``kal``, ``wheel_tab``
 (rows R(u_w), k_w(u_w)) and ``rail_k`` (rail curvature on the constant rail's grid) packed
 :class:`~contact_models.uniform_table.UniformTable` s, ``work = (g, curve, regs, bound)``, ``chunks`` the
@@ -30,7 +31,7 @@ from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE
 from ...normal.hertz import hertz_mnr_tabulated, hertz_table_view
 from ...uniform_table import table_lookup, table_view
 
-__all__ = ["pack", "hertz_simple_kernel", "MAX_PATCHES", "ERRORS"]
+__all__ = ["pack", "unpack", "hertz_simple_kernel", "MAX_PATCHES", "ERRORS"]
 
 MAX_PATCHES = 8
 ERR_PATCHES = -2
@@ -44,7 +45,8 @@ N_PRM = 7
 
 
 def pack(model, wheel_arrays, track, hertz, kal, wheel_tab, rail_k, n_grid: int) -> tuple:
-    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.HertzSimple`."""
+    """The kernel's ``data`` for a prepared :class:`~.model.HertzSimple`:
+    an :class:`~contact_models.arena.Arena` of the tuple returned (``.tree``; ``.data`` for the kernel)."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_BFLOOR], prm[P_DAMP], prm[P_CREEP] = model.b_floor, model.damping, float(bool(model.creep))

@@ -5,7 +5,8 @@ FASTSIM on the cells, for one wheel (see :mod:`contact_models.kernel` for the co
 :mod:`~contact_models.geometry.kinematics`, :func:`contact_models.normal.kik_piotrowski.influence_at`,
 :func:`contact_models.tangential.fastsim.fastsim_batch`.
 
-``data`` layout (built by :func:`pack`): ``(prm, wheel, track, kptab, kal, work, chunks)`` with ``prm`` indexed
+``data`` layout (built by :func:`pack` as an arena of :mod:`contact_models.arena`;
+:func:`unpack` rebuilds it): ``(prm, wheel, track, kptab, kal, work, chunks)`` with ``prm`` indexed
 by the ``P_*`` constants, ``wheel`` of :func:`~contact_models.geometry.detection.wheel_arrays`, ``track``
 of :func:`~contact_models.geometry.rail_track.pack_rail`, ``kptab`` the KP line-kernel table, ``kal`` the
 packed Kalker table, ``work = (g, curve, regs, strips, outline, outline_n, bound, fb)`` (strip rows ``W_*``; ``fb`` FASTSIM's
@@ -34,7 +35,7 @@ from ...tangential.fastsim import (FB_ADH, FB_G0, FB_H, FB_ROWS, FB_SP, FB_SX, F
                                    bound_shape, fastsim_batch, tabulated_flexibilities)
 from ...uniform_table import table_view
 
-__all__ = ["pack", "kp_fastsim_kernel", "fastsim_cells", "creep_strips", "MAX_PATCHES", "MAX_REGIONS", "ERRORS"]
+__all__ = ["pack", "unpack", "kp_fastsim_kernel", "fastsim_cells", "creep_strips", "MAX_PATCHES", "MAX_REGIONS", "ERRORS"]
 
 MAX_PATCHES = 8
 MAX_REGIONS = 8
@@ -54,7 +55,8 @@ _RISE_H = 1e-3  # forward difference of the rail's rise along s [m]
 
 
 def pack(model, wheel_arrays: tuple, track: tuple, kptab: tuple, kal: tuple, n_grid: int, outline: bool) -> tuple:
-    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.KPFastsim` (see the module docstring)."""
+    """The kernel's ``data`` for a prepared :class:`~.model.KPFastsim` (see the module docstring):
+    an :class:`~contact_models.arena.Arena` of the tuple returned (``.tree``; ``.data`` for the kernel)."""
     mat = model.material
     rail = model.rail
     prm = np.zeros(N_PRM)

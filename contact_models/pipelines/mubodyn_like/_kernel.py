@@ -5,7 +5,8 @@ Composed from :mod:`contact_models.geometry.detection`, :mod:`~contact_models.ge
 :func:`contact_models.normal.hertz.hertz_mnr_tabulated`, :func:`contact_models.normal.dissipation.restitution_force_nb`
 and :func:`contact_models.tangential.polach.polach_forces_nb`.
 
-``data`` (built by :func:`pack`): ``(prm, wheel, track, hertz, wheel_spline, work)``; ``prm`` indexed by
+``data`` (built by :func:`pack` as an arena of :mod:`contact_models.arena`;
+:func:`unpack` rebuilds it): ``(prm, wheel, track, hertz, wheel_spline, work)``; ``prm`` indexed by
 ``P_*``, ``wheel_spline`` the wheel profile's natural spline (a section tuple, for the local stiffness),
 ``work`` the buffers of :func:`pack` (the patches' point data in rows ``PT_*``; after a call, each patch's
 outline and the pressure amplitude ``c w_j`` of its strips, for the host's optional pressure field).
@@ -32,7 +33,7 @@ from ...normal.kp_per_maximum import (MAX_PEAKS, MP_AREA, MP_BASIN, MP_OWN_AREA,
                                       MP_THRESHOLD, MP_WEIGHT, MP_WIDTH, N_MP, kp_per_maximum)
 from ...tangential.polach import polach_forces_nb
 
-__all__ = ["pack", "mubodyn_kernel", "MAX_PATCHES", "ERRORS"]
+__all__ = ["pack", "unpack", "mubodyn_kernel", "MAX_PATCHES", "ERRORS"]
 
 MAX_PATCHES = MAX_PEAKS
 MAX_REGIONS = 16
@@ -49,7 +50,8 @@ _RISE_H = 1e-3
 
 
 def pack(model, wheel_arrays, track, hertz, wheel_spline, n_grid: int) -> tuple:
-    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.MubodynLike`."""
+    """The kernel's ``data`` for a prepared :class:`~.model.MubodynLike`:
+    an :class:`~contact_models.arena.Arena` of the tuple returned (``.tree``; ``.data`` for the kernel)."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_EPS], prm[P_CE], prm[P_N], prm[P_V0] = model.eps, model.c_e, model.n, model.v0

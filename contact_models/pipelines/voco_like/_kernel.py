@@ -1,7 +1,8 @@
 """The compiled voco-like kernel: table lookups, eq. (6) springs, STRIPES strips and the creep forces of each
 strip, for one wheel (the method: :mod:`.model`; the contract: :mod:`contact_models.kernel`).
 
-``data`` (built by :func:`pack`): ``(prm, tabs, work)``. ``prm`` is indexed by the ``P_*`` constants;
+``data`` (built by :func:`pack` as an arena of :mod:`contact_models.arena`;
+:func:`unpack` rebuilds it): ``(prm, tabs, work)``. ``prm`` is indexed by the ``P_*`` constants;
 ``tabs = (s, z0, tau, zwc, Kh, lo, cnt, off, Z, K, C, zr, slope, kal)`` are the arrays of
 :class:`~.tables.VocoTables` plus the packed Kalker table; ``work = (strips, outline, outline_n, totals, nodes,
 index, fastsim)`` with strip rows ``S_*`` (defined in :mod:`._strips`), the wheel totals ``T_*`` (eq. (3) Y and Q, the contact level, the
@@ -29,7 +30,7 @@ from ._strips import (DEPTH_MARGIN, N_STRIP_ROWS, S_C, S_CS, S_CW, S_CZ, S_DELTA
                       S_SHAPE, S_SL, S_SN, S_W, S_WK, S_WSUM, S_XI, S_Z, S_ZR, argmin, candidates,
                       depth, gather_z, strip_creep, strip_kc, strip_kc_runs, strip_loads_runs, strip_slips, weights)
 
-__all__ = ["pack", "voco_kernel", "MAX_PATCHES", "ERR_RANGE", "ERR_PATCHES", "ERR_WIDTH", "CREEP_METHODS"]
+__all__ = ["pack", "unpack", "voco_kernel", "MAX_PATCHES", "ERR_RANGE", "ERR_PATCHES", "ERR_WIDTH", "CREEP_METHODS"]
 
 MAX_PATCHES = 8
 ERR_RANGE = -1
@@ -53,7 +54,8 @@ N_TOTALS = 5
 
 
 def pack(model, tab, kal: tuple) -> tuple:
-    """The kernel's ``data`` (an :class:`~contact_models.arena.Arena` of the tree returned) for a prepared :class:`~.model.VocoLike` on its tables ``tab``."""
+    """The kernel's ``data`` for a prepared :class:`~.model.VocoLike` on its tables ``tab``:
+    an :class:`~contact_models.arena.Arena` of the tuple returned (``.tree``; ``.data`` for the kernel)."""
     mat = model.material
     prm = np.zeros(N_PRM)
     prm[P_KZ] = -1.0 if model.K_z is None else float(model.K_z)
