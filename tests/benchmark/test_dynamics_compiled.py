@@ -139,15 +139,24 @@ def test_paper_model_compiled_path_matches_object_path(name, run, s0):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("tight", [False, True], ids=["defaults", "rtol1e-6"])
 @pytest.mark.parametrize("name", ["hertz-simple", "voco-like", "kp-fastsim", "mubodyn-like"])
-def test_paper_model_run3_nose_impact_compiled_vs_scipy(name):
+def test_paper_model_run3_nose_impact_compiled_vs_scipy(name, tight):
     """Run 3 from 0.4 m (wing rail) to 1.2 m: the first nose impact and the loss of contact after it.
-    Compiled RK45 + kernels vs scipy's RK45 + evaluate: peak normal force within 0.1 % and every
-    onset/offset of the crossing wheel within 1e-5 s (the issue's tolerances)."""
+    Compiled RK45 + kernels vs scipy's RK45 + evaluate: every onset/offset of the crossing wheel within
+    1e-5 s and the peak normal forces within 0.1 % (the issue's tolerances) where the integration error of
+    the impact peak is below that (rtol 1e-6, atol 1e-9). The two integrators take the same steps only
+    until round-off (the compiled equations of motion, BLAS in scipy's stages: it differs between CPUs)
+    flips one step decision; from then on they differ by up to the integration error, which at the
+    defaults (rtol 1e-5) is ~0.2 % on this impact peak (the convergence note of
+    scenarios/common/simulation.yaml): that is the tolerance at the defaults (measured on an AMD EPYC:
+    mubodyn-like 0.13 % at the defaults, 0.04 % at rtol 1e-6; the other models within 0.1 % at both)."""
     from scenarios.loader import load_scenario
 
     registry = _registered_kernel_model(name)
     ov = {"window.s_start": 0.4, "window.s_end": 1.2, "window.lead_in": 0.0}
+    if tight:
+        ov.update({"simulation.rtol": 1e-6, "simulation.atol": 1e-9})
     a = simulate(load_scenario("run3"), name, registry=registry, overrides=ov)
     b = simulate(load_scenario("run3"), name, registry=registry, overrides={**ov, "simulation.integrator": "scipy-RK45"},
                  contact_path="object")
@@ -156,7 +165,7 @@ def test_paper_model_run3_nose_impact_compiled_vs_scipy(name):
         assert w["normal_force_N"].max() > 1.5 * Q0
     pa = a.timeseries.groupby(["wheelset", "side"])["normal_force_N"].max()
     pb = b.timeseries.groupby(["wheelset", "side"])["normal_force_N"].max()
-    np.testing.assert_allclose(pa, pb, rtol=1e-3)
+    np.testing.assert_allclose(pa, pb, rtol=1e-3 if tight else 2e-3)
     ea = a.events[(a.events["wheelset"] == "trailing") & (a.events["side"] == "right")]
     eb = b.events[(b.events["wheelset"] == "trailing") & (b.events["side"] == "right")]
     assert list(ea["kind"]) == list(eb["kind"]) and (ea["kind"] == "offset").any()
