@@ -24,8 +24,6 @@ rebuilt tree equal to its packed one (``tests/contact_models/test_arena.py``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numba
 import numpy as np
 from numba.core import cgutils, types
@@ -41,12 +39,41 @@ _MAX_NDIM = 5
 _ALIGN = 8          # each array leaf starts on a multiple of 8 elements (64 bytes from the buffer's start)
 
 
-@dataclass(frozen=True)
-class Arena:
-    """A packed tree: ``data = (F, G, I, H)`` for the kernel, ``tree`` the same leaves as views for the host."""
+_BUF = {"f": 0, "g": 1, "i": 2}      # the leaf kinds' buffers in data
 
-    data: tuple
-    tree: tuple
+
+class Arena:
+    """A packed tree: ``data = (F, G, I, H)`` for the kernel, ``tree`` the same leaves as views for the host.
+
+    Copies and pickles keep the two together (``tree`` is rebuilt on the copied buffers: a kernel's
+    work buffers written through ``data`` are what the host reads through ``tree``)."""
+
+    __slots__ = ("data", "tree", "_spec")
+
+    def __init__(self, data: tuple, spec: tuple):
+        self.data = data
+        self._spec = spec            # the tree with each array leaf replaced by its kind ('f', 'g', 'i')
+        leaf = iter(range(data[3].shape[0]))
+        self.tree = _views(data, spec, leaf)
+
+    def __reduce__(self):
+        return (Arena, (self.data, self._spec))
+
+
+def _views(data, spec, leaf):
+    H = data[3]
+    out = []
+    for e in spec:
+        if isinstance(e, tuple):
+            out.append(_views(data, e, leaf))
+            continue
+        k = next(leaf)
+        if isinstance(e, str):
+            off, size, ndim = (int(v) for v in H[k, :3])
+            out.append(data[_BUF[e]][off:off + size].reshape(tuple(int(d) for d in H[k, 3:3 + ndim])))
+        else:
+            out.append(e)
+    return tuple(out)
 
 
 def _leaves(tree, out: list) -> None:
@@ -91,27 +118,24 @@ def arena(tree: tuple) -> Arena:
         else:
             H[k, :3] = ends[kind], 1, 0
             ends[kind] += 1
-    F = np.zeros(max(ends["f"], 1))
-    G = np.zeros(max(ends["g"], 1), dtype=np.float32)
-    I = np.zeros(max(ends["i"], 1), dtype=np.int64)
-    bufs = {"f": F, "g": G, "i": I}
-    views = []
+    bufs = (np.zeros(max(ends["f"], 1)), np.zeros(max(ends["g"], 1), dtype=np.float32),
+            np.zeros(max(ends["i"], 1), dtype=np.int64))
     for k, (x, kind) in enumerate(zip(leaves, kinds)):
-        off, size, ndim = (int(v) for v in H[k, :3])
-        buf = bufs[kind]
-        if isinstance(x, np.ndarray):
-            v = buf[off:off + size].reshape(x.shape)
-            v[...] = x
-            views.append(v)
-        else:
-            buf[off] = x
-            views.append(float(x) if kind == "f" else int(x))
-    it = iter(views)
+        off, size = int(H[k, 0]), int(H[k, 1])
+        bufs[_BUF[kind]][off:off + size] = np.ravel(x) if isinstance(x, np.ndarray) else x
+    it = iter(zip(leaves, kinds))
 
-    def rebuild(t):
-        return tuple(rebuild(e) if isinstance(e, tuple) else next(it) for e in t)
+    def spec(t):   # the tree's structure, array leaves as their kind, scalars as Python numbers
+        out = []
+        for e in t:
+            if isinstance(e, tuple):
+                out.append(spec(e))
+                continue
+            x, kind = next(it)
+            out.append(kind if isinstance(x, np.ndarray) else (float(x) if kind == "f" else int(x)))
+        return tuple(out)
 
-    return Arena(data=(F, G, I, H), tree=rebuild(tree))
+    return Arena((*bufs, H), spec(tree))
 
 
 # -- compiled accessors (inlined into the kernel that unpacks) -----------------------------------------------

@@ -2,7 +2,9 @@
 rebuilds exactly the tree its pack wrote (same structure, dtypes, shapes and values, array leaves views of
 the arena's buffers), and every model's kernel data has the one Numba type the dynamics compiles for."""
 
+import copy
 import importlib
+import pickle
 
 import numpy as np
 import pytest
@@ -55,6 +57,17 @@ def test_arena_round_trip_and_views():
     p.tree[1][0][1, 2] = 7.0            # the host's views are the kernel's memory
     assert F[H[1, 0] + 5] == 7.0
     assert a[1, 2] == 5.0               # and the packed tree was copied, not aliased
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_copies_keep_the_host_views_on_the_kernel_buffers(how):
+    p = arena((np.arange(3.0), (np.zeros((2, 2)), 4)))
+    q = copy.deepcopy(p) if how == "deepcopy" else pickle.loads(pickle.dumps(p))
+    F, G, I, H = q.data
+    assert not np.shares_memory(F, p.data[0])
+    _assert_same_tree(q.tree, p.tree, _bufs(q))
+    F[H[1, 0]] = 9.0                     # what a kernel writes through data, the host reads through tree
+    assert q.tree[1][0][0, 0] == 9.0 and p.tree[1][0][0, 0] == 0.0
 
 
 @pytest.mark.parametrize("leaf, message", [(np.zeros(2, dtype=np.int32), "float64, float32 or int64"),
