@@ -47,7 +47,7 @@ from contact_models import kernel as KL
 from . import _kernels as K
 from .base import WHEELS
 
-__all__ = ["kernel_function", "dynamics_functions", "entry_point", "quiet", "contact_all", "eom", "describe_error", "E_POSE", "E_KERNEL", "E_PATCHES", "E_NAN",
+__all__ = ["kernel_function", "dynamics_functions", "entry_point", "compile_lock", "quiet", "contact_all", "eom", "describe_error", "E_POSE", "E_KERNEL", "E_PATCHES", "E_NAN",
            "E_PENETRATION", "E_FORCE", "E_STEP"]
 
 # error kinds (err[0])
@@ -235,8 +235,35 @@ def entry_point(dispatcher, args, literal=()):
 
     with quiet():
         sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
-        dispatcher.compile(sig)
+        if sig not in dispatcher.overloads:
+            with compile_lock(dispatcher):
+                dispatcher.compile(sig)
     return dispatcher.overloads[sig].entry_point
+
+
+@contextlib.contextmanager
+def compile_lock(dispatcher):
+    """One process at a time compiles ``dispatcher`` (an exclusive ``flock`` beside its Numba cache files).
+
+    Every model's kernel data has the same type (:mod:`contact_models.arena`), so the cases of a matrix share
+    these entries: the first case of each worker would otherwise compile them at the same time on a cold
+    cache (~10 s each); with the lock the second waits for the first and loads its cache entry (Numba reads
+    the cache index again on every compile). No lock where ``fcntl`` or the cache folder is missing."""
+    import os
+
+    try:
+        import fcntl
+        folder = dispatcher._cache._cache_path
+        os.makedirs(folder, exist_ok=True)
+        fd = os.open(os.path.join(folder, f"{dispatcher.py_func.__qualname__}.lock"), os.O_CREAT | os.O_RDWR, 0o644)
+    except (ImportError, AttributeError, OSError):
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)          # releases the lock
 
 
 @contextlib.contextmanager

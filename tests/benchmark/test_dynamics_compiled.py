@@ -365,3 +365,22 @@ def test_refined_settings_halve_steps_and_tighten_tolerances():
     r = refined_settings(opt)
     assert r == {"simulation.max_step": opt.max_step / 2, "simulation.fixed_step": opt.fixed_step / 2,
                  "simulation.rtol": opt.rtol / 10, "simulation.atol": opt.atol / 10}
+
+
+def test_compile_lock_is_exclusive_across_processes():
+    """Two workers compiling the same dynamics entry on a cold cache: the second waits for the first."""
+    import os
+    import subprocess
+    import sys
+
+    from benchmark.dynamics import _compiled as CC
+    from benchmark.dynamics import _integrate as IG
+
+    path = os.path.join(IG.advance._cache._cache_path, f"{IG.advance.py_func.__qualname__}.lock")
+    probe = [sys.executable, "-c", f"import fcntl, os; fcntl.flock(os.open({path!r}, os.O_RDWR), "
+                                   "fcntl.LOCK_EX | fcntl.LOCK_NB)"]
+    with CC.compile_lock(IG.advance):
+        held = subprocess.run(probe, capture_output=True, text=True)
+    free = subprocess.run(probe, capture_output=True, text=True)
+    assert held.returncode != 0 and "BlockingIOError" in held.stderr
+    assert free.returncode == 0, free.stderr
