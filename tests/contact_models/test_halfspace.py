@@ -91,6 +91,19 @@ def test_fft_convolution_is_the_linear_sum():
     np.testing.assert_allclose(uy, conv(Cxy, qx) + conv(Cyy, qy), rtol=1e-11)
 
 
+def test_sparse_update_is_the_operator_on_few_elements():
+    # the CG's direct update of the displacements of the elements cut to zero or reactivated = K v by FFT
+    rng = np.random.RandomState(2)
+    ny, nx = 23, 9
+    op = normal_operator(nx, ny, 1e-4, 2.5e-5, MAT.E_star)
+    v = np.zeros((ny, nx))
+    v[0, 0], v[ny - 1, nx - 1], v[5, 7], v[17, 2] = rng.randn(4)
+    u0 = op.apply(rng.rand(ny, nx))
+    u = u0.copy()
+    op.add_sparse(u, v)
+    np.testing.assert_allclose(u - u0, op.apply(v), rtol=0, atol=1e-12 * np.abs(op.apply(v)).max())
+
+
 # -- grid solver -----------------------------------------------------------------------------------
 def test_solve_separation_hertz_force_controlled():
     # the accuracy target of the reference: approach and p0 within 0.2 % of Hertz, area within 1.5 %

@@ -34,6 +34,7 @@ from __future__ import annotations
 import functools
 import math
 
+import numba
 import numpy as np
 import scipy.fft as sfft
 
@@ -123,6 +124,8 @@ class InfluenceOperator:
         # the real transform along the rows (lateral), the complex one along x on half the rows: the refined
         # grids of a sharp corner are long laterally (Run 2: 370 x 68 cells), 14 % faster than the other way
         self.diag = tuple(float(k[ny - 1, nx - 1]) for k in kernels)
+        #: the tabulated coefficients (for :meth:`add_sparse`)
+        self.kernels = tuple(np.ascontiguousarray(k, float) for k in kernels)
         self.spectra = tuple(self._spectrum(k) for k in kernels)
         #: number of applications (FFT pairs), for cost bookkeeping
         self.n_apply = 0
@@ -153,12 +156,33 @@ class InfluenceOperator:
         self.n_apply += 1
         return self._inv(self._fwd(v) * self.spectra[k])
 
+    def add_sparse(self, u, v, k: int = 0) -> None:
+        """``u += K_k v`` in place for a ``v`` with few nonzero elements, summed directly from the coefficients
+        (``K_k v`` by FFT costs about as much as 100 such elements on the grids of the half-space solver)."""
+        rows, cols = np.nonzero(v)
+        _add_sparse(u, v, self.kernels[k], rows, cols)
+
     def apply_pair(self, vx, vy):
         """``(Kxx vx + Kxy vy, Kxy vx + Kyy vy)`` for the kernels ``(Kxx, Kxy, Kyy)`` [m]."""
         self.n_apply += 1
         Fx, Fy = self._fwd(vx), self._fwd(vy)
         Sxx, Sxy, Syy = self.spectra
         return self._inv(Fx * Sxx + Fy * Sxy), self._inv(Fx * Sxy + Fy * Syy)
+
+
+@numba.njit(cache=True)
+def _add_sparse(u, v, K, rows, cols):  # pragma: no cover - compiled
+    """``u[a, b] += v[i, j] K[a - i + ny - 1, b - j + nx - 1]`` over the elements ``(rows, cols)`` of ``v``."""
+    ny, nx = u.shape
+    for e in range(rows.size):
+        i, j = rows[e], cols[e]
+        d = v[i, j]
+        off = nx - 1 - j
+        for a in range(ny):
+            ua = u[a]
+            ka = K[a - i + ny - 1][off:off + nx]
+            for b in range(nx):
+                ua[b] += d * ka[b]
 
 
 def _key(nx, ny, dx, dy, *mat):

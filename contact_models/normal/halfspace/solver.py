@@ -33,6 +33,10 @@ from .influence import InfluenceOperator, normal_operator
 
 __all__ = ["Block", "NormalSolution", "solve_normal"]
 
+#: Most elements cut to zero or reactivated in one CG step whose displacements are added directly
+#: (:meth:`~.influence.InfluenceOperator.add_sparse`) instead of applying the operator afresh.
+SPARSE_UPDATE = 64
+
 
 @dataclass(eq=False)
 class Block:
@@ -230,18 +234,24 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
         tau = sum(bl.cell * float(np.sum(gi * ti)) for bl, gi, ti in zip(blocks, g, t)) / rt
         p_old = p
         step = [q - tau * ti for q, ti in zip(p, t)]
-        # K p of the new pressures: K (p - tau t) = u - tau K t while no element is cut to zero or reactivated
-        # (the contact set holds, most of the iterations once it is found); otherwise applied afresh
-        clipped = any(float(q.min()) < 0 for q in step)
         p = [np.maximum(q, 0.0) for q in step]
         overlap = [(q <= 0) & (gi < 0) for q, gi in zip(p, g)]
         if any(o.any() for o in overlap):
             p = [np.where(o, q - tau * gi, q) for q, gi, o in zip(p, g, overlap)]
-            delta = 0.0
-            u = None
+            delta = 0.0                     # reactivated elements: the conjugacy is reset
         else:
             delta = 1.0
-            u = None if clipped else [ui - tau * ki for ui, ki in zip(u, Kt)]
+        # K p of the new pressures: K (p - tau t) = u - tau K t, plus K of the few elements cut to zero or
+        # reactivated, summed directly; applied afresh (next iteration) when they are many
+        corr = [q - s for q, s in zip(p, step)]
+        n_corr = sum(int(np.count_nonzero(c)) for c in corr)
+        if n_corr > SPARSE_UPDATE:
+            u = None
+        else:
+            u = [ui - tau * ki for ui, ki in zip(u, Kt)]
+            if n_corr:
+                for bl, ui, ci in zip(blocks, u, corr):
+                    bl.op.add_sparse(ui, ci)
         sums = [float(q.sum()) for q in p]
         if load is not None:
             P = sum(bl.cell * l * sq for bl, l, sq in zip(blocks, lw, sums))
