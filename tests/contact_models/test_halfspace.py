@@ -100,7 +100,8 @@ def test_sparse_update_is_the_operator_on_few_elements():
     v[0, 0], v[ny - 1, nx - 1], v[5, 7], v[17, 2] = rng.randn(4)
     u0 = op.apply(rng.rand(ny, nx))
     u = u0.copy()
-    op.add_sparse(u, v)
+    rows, cols = np.nonzero(v)
+    op.add_elements(u, rows, cols, v[rows, cols])
     np.testing.assert_allclose(u - u0, op.apply(v), rtol=0, atol=1e-12 * np.abs(op.apply(v)).max())
 
 
@@ -154,6 +155,26 @@ def test_solution_meets_the_contact_conditions_by_direct_summation(bumps):
     assert p.sum() * dx * dy == pytest.approx(10e3, rel=1e-12)
     from scipy import ndimage
     assert ndimage.label(m)[1] == bumps
+
+
+@pytest.mark.parametrize("prescribed", ["load", "approach"])
+def test_compiled_cg_passes_equal_their_python_oracle(monkeypatch, prescribed):
+    # two blocks (a vertical load split over a tilted one), then the same solve with the passes uncompiled
+    import contact_models.normal.halfspace.cg_passes as cg
+    h, dx, dy = hertz_grid(24)
+    c = math.cos(0.6)
+    kw = dict(load=15e3) if prescribed == "load" else dict(approach=22e-6)
+
+    def solve():
+        return solve_normal([Block(h, dx, dy), Block(h + 2e-6, dx, dy, weight=c, load_weight=c)], MAT.E_star, **kw)
+
+    compiled = solve()
+    for name in cg.__all__:
+        monkeypatch.setattr(cg, name, getattr(cg, name).py_func)
+    oracle = solve()
+    assert compiled.n_iterations == oracle.n_iterations and compiled.converged
+    for a, b in zip(compiled.pressures, oracle.pressures):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * float(b.max()))
 
 
 def test_area_converges_with_grid_refinement():

@@ -124,7 +124,7 @@ class InfluenceOperator:
         # the real transform along the rows (lateral), the complex one along x on half the rows: the refined
         # grids of a sharp corner are long laterally (Run 2: 370 x 68 cells), 14 % faster than the other way
         self.diag = tuple(float(k[ny - 1, nx - 1]) for k in kernels)
-        #: the tabulated coefficients (for :meth:`add_sparse`)
+        #: the tabulated coefficients (for :meth:`add_elements`)
         self.kernels = tuple(np.ascontiguousarray(k, float) for k in kernels)
         self.spectra = tuple(self._spectrum(k) for k in kernels)
         #: number of applications (FFT pairs), for cost bookkeeping
@@ -156,11 +156,11 @@ class InfluenceOperator:
         self.n_apply += 1
         return self._inv(self._fwd(v) * self.spectra[k])
 
-    def add_sparse(self, u, v, k: int = 0) -> None:
-        """``u += K_k v`` in place for a ``v`` with few nonzero elements, summed directly from the coefficients
-        (``K_k v`` by FFT costs about as much as 100 such elements on the grids of the half-space solver)."""
-        rows, cols = np.nonzero(v)
-        _add_sparse(u, v, self.kernels[k], rows, cols)
+    def add_elements(self, u, rows, cols, values, k: int = 0) -> None:
+        """``u += K_k v`` in place for the ``v`` that is ``values`` at the elements ``(rows, cols)`` and zero
+        elsewhere, summed directly from the coefficients (for a few elements: ``K_k v`` by FFT costs about as
+        much as 100 of them on the grids of the half-space solver)."""
+        _add_elements(u, self.kernels[k], rows, cols, values)
 
     def apply_pair(self, vx, vy):
         """``(Kxx vx + Kxy vy, Kxy vx + Kyy vy)`` for the kernels ``(Kxx, Kxy, Kyy)`` [m]."""
@@ -171,12 +171,12 @@ class InfluenceOperator:
 
 
 @numba.njit(cache=True)
-def _add_sparse(u, v, K, rows, cols):  # pragma: no cover - compiled
-    """``u[a, b] += v[i, j] K[a - i + ny - 1, b - j + nx - 1]`` over the elements ``(rows, cols)`` of ``v``."""
+def _add_elements(u, K, rows, cols, values):  # pragma: no cover - compiled
+    """``u[a, b] += values[e] K[a - rows[e] + ny - 1, b - cols[e] + nx - 1]`` for every element ``e``."""
     ny, nx = u.shape
     for e in range(rows.size):
         i, j = rows[e], cols[e]
-        d = v[i, j]
+        d = values[e]
         off = nx - 1 - j
         for a in range(ny):
             ua = u[a]

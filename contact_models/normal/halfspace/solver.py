@@ -29,12 +29,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import cg_passes as cg
 from .influence import InfluenceOperator, normal_operator
 
 __all__ = ["Block", "NormalSolution", "solve_normal"]
 
 #: Most elements cut to zero or reactivated in one CG step whose displacements are added directly
-#: (:meth:`~.influence.InfluenceOperator.add_sparse`) instead of applying the operator afresh.
+#: (:meth:`~.influence.InfluenceOperator.add_elements`) instead of applying the operator afresh.
 SPARSE_UPDATE = 64
 
 
@@ -122,10 +123,6 @@ def _approach_estimate(blocks, E_star: float, load: float) -> float:
     return a_hi
 
 
-def _dot(blocks, a, b, mask):
-    return sum(bl.cell * float(np.sum(x * y, where=m)) for bl, x, y, m in zip(blocks, a, b, mask))
-
-
 def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: float | None = None,
                  initial=None, approach_guess: float | None = None, tol: float = 1e-9,
                  maxiter: int = 2000) -> NormalSolution:
@@ -196,7 +193,16 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
             pm = max(float(q.max()) for q in p)
             p = [q * (0.3 * s / pm) for q in p]
 
+    # the iteration's element-wise work runs in the compiled passes of .cg_passes, one block at a time; the
+    # sums over the blocks (weighted by the cell area: the energy norm of forces) and K t are taken here
+    hs = [np.ascontiguousarray(h, float) for h in hs]
+    p = [np.ascontiguousarray(q, float) for q in p]
+    cells = [bl.cell for bl in blocks]
+    g = [np.empty_like(h) for h in hs]
     t = [np.zeros_like(h) for h in hs]
+    moved = [(np.empty(SPARSE_UPDATE, np.int64), np.empty(SPARSE_UPDATE, np.int64), np.empty(SPARSE_UPDATE))
+             for _ in blocks]
+    no_u = np.empty((0, 0))
     G_old = 1.0
     delta = 0.0
     alpha = float(approach) if approach is not None else 0.0
@@ -206,63 +212,54 @@ def solve_normal(blocks, E_star: float, *, load: float | None = None, approach: 
     for it in range(1, maxiter + 1):
         if u is None:
             u = [bl.op.apply(q) for bl, q in zip(blocks, p)]
-        g = [h + ui for h, ui in zip(hs, u)]
-        Ic = [q > 0 for q in p]
-        if not any(m.any() for m in Ic):
+        sums = [cg.gap(h, ui, q, gi) for h, ui, q, gi in zip(hs, u, p, g)]
+        if not any(n for _, n in sums):
             break
         if load is not None:
-            num = sum(bl.cell * l * float(np.sum(gi, where=m)) for bl, l, gi, m in zip(blocks, lw, g, Ic))
-            den = sum(bl.cell * l * ci * float(np.count_nonzero(m)) for bl, l, ci, m in zip(blocks, lw, c, Ic))
+            num = sum(A * l * sg for A, l, (sg, _) in zip(cells, lw, sums))
+            den = sum(A * l * ci * n for A, l, ci, (_, n) in zip(cells, lw, c, sums))
             alpha = num / den
-        g = [gi - alpha * ci for gi, ci in zip(g, c)]
-        G = _dot(blocks, g, g, Ic)
+        G = sum(A * cg.shift_gap(gi, q, alpha * ci) for A, gi, q, ci in zip(cells, g, p, c))
         beta = delta * G / G_old if G_old > 0 else 0.0
-        t = [np.where(m, gi + beta * ti, 0.0) for gi, ti, m in zip(g, t, Ic)]
+        for gi, q, ti in zip(g, p, t):
+            cg.direction(gi, q, ti, beta)
         G_old = G
-        Kt = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
-        r = Kt
+        r = [bl.op.apply(ti) for bl, ti in zip(blocks, t)]
+        rbar = 0.0
         if load is not None:
-            num = sum(bl.cell * l * float(np.sum(ri, where=m)) for bl, l, ri, m in zip(blocks, lw, r, Ic))
-            rbar = num / den
-            r = [ri - rbar * ci for ri, ci in zip(r, c)]
-        # t is zero outside the contact set: its products need no mask (np.sum, not BLAS: its threads spin on a
-        # busy machine)
-        rt = sum(bl.cell * float(np.sum(ri * ti)) for bl, ri, ti in zip(blocks, r, t))
+            rbar = sum(A * l * cg.masked_sum(ri, q) for A, l, ri, q in zip(cells, lw, r, p)) / den
+        # r is K t projected in place (the step's displacements are u - tau r + the rigid part removed by alpha,
+        # which the next iteration's gap takes out again)
+        rt = gt = 0.0
+        for A, ri, ti, gi, ci in zip(cells, r, t, g, c):
+            a_, b_ = cg.project(ri, ti, gi, rbar * ci)
+            rt += A * a_
+            gt += A * b_
         if not rt > 0:
             converged = G == 0
             break
-        tau = sum(bl.cell * float(np.sum(gi * ti)) for bl, gi, ti in zip(blocks, g, t)) / rt
+        tau = gt / rt
         p_old = p
-        step = [q - tau * ti for q, ti in zip(p, t)]
-        p = [np.maximum(q, 0.0) for q in step]
-        overlap = [(q <= 0) & (gi < 0) for q, gi in zip(p, g)]
-        if any(o.any() for o in overlap):
-            p = [np.where(o, q - tau * gi, q) for q, gi, o in zip(p, g, overlap)]
-            delta = 0.0                     # reactivated elements: the conjugacy is reset
-        else:
-            delta = 1.0
+        p = [np.empty_like(q) for q in p_old]
         # K p of the new pressures: K (p - tau t) = u - tau K t, plus K of the few elements cut to zero or
-        # reactivated, summed directly; applied afresh (next iteration) when they are many
-        corr = [q - s for q, s in zip(p, step)]
-        n_corr = sum(int(np.count_nonzero(c)) for c in corr)
-        if n_corr > SPARSE_UPDATE:
+        # reactivated, added directly; applied afresh (next iteration) when they are many
+        steps = [cg.step(qo, ti, gi, ui, ri, tau, q, *mv)
+                 for qo, ti, gi, ui, ri, q, mv in zip(p_old, t, g, u, r, p, moved)]
+        delta = 0.0 if any(react for _, react, _ in steps) else 1.0   # reactivated elements: conjugacy reset
+        if sum(n for n, _, _ in steps) > SPARSE_UPDATE:
             u = None
         else:
-            u = [ui - tau * ki for ui, ki in zip(u, Kt)]
-            if n_corr:
-                for bl, ui, ci in zip(blocks, u, corr):
-                    bl.op.add_sparse(ui, ci)
-        sums = [float(q.sum()) for q in p]
+            for bl, ui, (n, _, _), (rows, cols, vals) in zip(blocks, u, steps, moved):
+                if n:
+                    bl.op.add_elements(ui, rows[:n], cols[:n], vals[:n])
+        sums = [sq for _, _, sq in steps]
+        f = 1.0
         if load is not None:
-            P = sum(bl.cell * l * sq for bl, l, sq in zip(blocks, lw, sums))
-            f = load / P
-            for q in p:
-                q *= f                      # fresh arrays of this step (p_old keeps the previous ones)
-            for ui in u or ():
-                ui *= f
+            f = load / sum(A * l * sq for A, l, sq in zip(cells, lw, sums))
             sums = [sq * f for sq in sums]
-        tot = sum(bl.cell * sq for bl, sq in zip(blocks, sums))
-        change = sum(bl.cell * float(np.abs(q - qo).sum()) for bl, q, qo in zip(blocks, p, p_old))
+        change = sum(A * cg.scale_change(q, no_u if u is None else ui, qo, f)
+                     for A, q, ui, qo in zip(cells, p, u or [None] * len(p), p_old))
+        tot = sum(A * sq for A, sq in zip(cells, sums))
         if tot > 0 and change <= tol * tot:
             converged = True
             break
