@@ -140,6 +140,35 @@ def _march(rx, ry, mask, up, inside, Qxx, Qxy, Qyy, rho, bx, by, vx, vy):  # pra
                 vy[i, j] = (m11 * fy - m21 * fx) / det
 
 
+@numba.njit(cache=True)
+def _jacobian(v, ux, uy, idx, inside, rho, Qxx, Qxy, Qyy, dx):  # pragma: no cover - compiled
+    """The Newton Jacobian applied to ``v`` (contact elements ``idx``, x then y), given ``(ux, uy) = A v`` on the
+    grid: ``-rho D u`` in adhesion, ``v - Q (v + rho D u)`` in slip, ``D u`` the upwind difference (the
+    operations of :meth:`_Problem.Bv` and the expressions they replace, element by element: the same numbers)."""
+    n = idx.size
+    nx = ux.shape[1]
+    out = np.empty(2 * n)
+    for e in range(n):
+        i, j = divmod(idx[e], nx)
+        bx = 0.0
+        by = 0.0
+        if j < nx - 1:
+            bx = (ux[i, j + 1] - ux[i, j]) / dx
+            by = (uy[i, j + 1] - uy[i, j]) / dx
+        r = rho[i, j]
+        if inside[i, j]:
+            out[e] = -r * bx
+            out[n + e] = -r * by
+        else:
+            vx = v[e]
+            vy = v[n + e]
+            yx = vx + r * bx
+            yy = vy + r * by
+            out[e] = vx - (Qxx[i, j] * yx + Qxy[i, j] * yy)
+            out[n + e] = vy - (Qxy[i, j] * yx + Qyy[i, j] * yy)
+    return out
+
+
 def _norm(v) -> float:
     return math.sqrt(float((v * v).sum()))
 
@@ -345,12 +374,8 @@ def solve_steady_rolling(mask, pn, dx: float, dy: float, wx, wy, material: Mater
         inside = mask & ~out
 
         def J(v):
-            vx, vy = to_grid(v)
-            bx, by = prob.Bv(vx, vy)
-            yx, yy = vx + rho * bx, vy + rho * by
-            jx = np.where(inside, -rho * bx, vx - (Qxx * yx + Qxy * yy))
-            jy = np.where(inside, -rho * by, vy - (Qxy * yx + Qyy * yy))
-            return to_vec(jx, jy)
+            ux, uy = prob.op.apply_pair(*to_grid(v))
+            return _jacobian(v, ux, uy, idx, inside, rho, Qxx, Qxy, Qyy, prob.dx)
 
         vxg, vyg = np.zeros((ny, nx)), np.zeros((ny, nx))
 

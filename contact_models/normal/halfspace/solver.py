@@ -20,6 +20,13 @@ solves at the prescribed load directly: no outer iteration over the approach. Wi
 prescribed approach the projection and the scaling are left out (their displacement-controlled
 variant). With several blocks the inner products are sums over all of them, weighted by the
 cell area (the energy norm of forces), so blocks of different cell sizes are consistent.
+
+Cost: one application of ``K`` (zero-padded FFT) per iteration for the search direction. The
+displacements of the new pressures follow from the step's (``K (p - tau t) = K p - tau K t``) plus,
+for the few elements cut to zero or reactivated, their coefficients added directly
+(:meth:`~.influence.InfluenceOperator.add_elements`; ``K`` applied afresh when more than
+:data:`SPARSE_UPDATE` of them changed). The element-wise work of an iteration runs in the compiled
+passes of :mod:`.cg_passes`.
 """
 
 from __future__ import annotations
