@@ -118,6 +118,20 @@ def curve_on_grid(uc, vals, m, u, i0, i1, out):  # pragma: no cover - compiled
         out[i - i0] = vals[q] + w * (vals[q + 1] - vals[q])
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _slope_at(slope_grid, uq, u0g, inv_h):  # pragma: no cover - compiled
+    """The rail slope at uq, linear between the grid points ``u0g + i h`` (``inv_h = 1/h``), clamped."""
+    m = slope_grid.size
+    t = (uq - u0g) * inv_h
+    if t <= 0.0:
+        return slope_grid[0]
+    if t >= m - 1:
+        return slope_grid[m - 1]
+    j = int(t)
+    w = t - j
+    return slope_grid[j] + w * (slope_grid[j + 1] - slope_grid[j])
+
+
 @numba.njit(cache=True, error_model="numpy")
 def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no cover - compiled
     """The wheel-point solve: lowest point of a yawed wheel circle above a locally straight rail.
@@ -127,22 +141,12 @@ def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no c
     fixed-point passes on the rail slope (uniform grid ``u0g + i h``, ``inv_h = 1/h``). Returns the
     point's rail-frame lateral position, height and lead ahead of the wheel centre [m].
     """
-    m = slope_grid.size
     u0 = lateral + cp * d
     uq = u0
     st = 0.0
     q = 1.0
     for _ in range(2):
-        t = (uq - u0g) * inv_h
-        if t <= 0.0:
-            sl = slope_grid[0]
-        elif t >= m - 1:
-            sl = slope_grid[m - 1]
-        else:
-            j = int(t)
-            w = t - j
-            sl = slope_grid[j] + w * (slope_grid[j + 1] - slope_grid[j])
-        x = sl * sp
+        x = _slope_at(slope_grid, uq, u0g, inv_h) * sp
         q = 1.0 / math.sqrt(1.0 + x * x)
         st = x * q
         uq = u0 + R * st * sp
@@ -222,25 +226,49 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
     running maximum of the lateral positions from sample i0)."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(yaw), math.sin(yaw)
-    for q in range(m):
-        i = i0 + q
-        if roll == 0.0:
-            d = uw[i]
-            z = zw[i] + vertical
-        else:
-            d = cr * uw[i] - sr * zw[i]
-            z = vertical + sr * uw[i] + cr * zw[i]
-        curve[C_UW, q] = uw[i]
-        curve[C_R, q] = Rw[i]
-        if yaw == 0.0:
-            curve[C_U, q] = d + lateral
-            curve[C_Z, q] = z
-            curve[C_DX, q] = 0.0
-        else:
-            uq, zq, dq = yaw_point(d, z, Rw[i], lateral, cp, sp, u0g, inv_h, slope)
-            curve[C_U, q] = uq
-            curve[C_Z, q] = zq
-            curve[C_DX, q] = dq
+    cu, cz, cdx, cuw, cR = curve[C_U], curve[C_Z], curve[C_DX], curve[C_UW], curve[C_R]
+    if yaw == 0.0:
+        for q in range(m):
+            i = i0 + q
+            cuw[q] = uw[i]
+            cR[q] = Rw[i]
+            if roll == 0.0:
+                cu[q] = uw[i] + lateral
+                cz[q] = zw[i] + vertical
+            else:
+                cu[q] = cr * uw[i] - sr * zw[i] + lateral
+                cz[q] = vertical + sr * uw[i] + cr * zw[i]
+            cdx[q] = 0.0
+    else:
+        # yaw_point's arithmetic in passes over the samples: the slope lookups (gathers) apart, so that the
+        # square roots and divisions run as vector instructions (the same IEEE operations, bit for bit)
+        for q in range(m):
+            i = i0 + q
+            cuw[q] = uw[i]
+            cR[q] = Rw[i]
+            if roll == 0.0:
+                cdx[q] = uw[i]        # d, the lateral offset (C_DX until the last pass)
+                cz[q] = zw[i] + vertical
+            else:
+                cdx[q] = cr * uw[i] - sr * zw[i]
+                cz[q] = vertical + sr * uw[i] + cr * zw[i]
+        for q in range(m):            # C_U: the slope at u0 = lateral + cp d
+            cu[q] = _slope_at(slope, lateral + cp * cdx[q], u0g, inv_h)
+        for q in range(m):            # C_U: the first fixed-point pass's uq
+            x = cu[q] * sp
+            st = x * (1.0 / math.sqrt(1.0 + x * x))
+            cu[q] = (lateral + cp * cdx[q]) + cR[q] * st * sp
+        for q in range(m):            # C_U: the slope at uq
+            cu[q] = _slope_at(slope, cu[q], u0g, inv_h)
+        for q in range(m):
+            d = cdx[q]
+            R = cR[q]
+            x = cu[q] * sp
+            qq = 1.0 / math.sqrt(1.0 + x * x)
+            st = x * qq
+            cu[q] = (lateral + cp * d) + R * st * sp
+            cz[q] = cz[q] + R * (1.0 - qq)
+            cdx[q] = R * st * cp - sp * d
     if roll != 0.0 or yaw != 0.0:
         uc = curve[C_U]
         for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
