@@ -177,7 +177,7 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
     m = i1 - i0
     if m < 2:
         return 0, 0, 0
-    _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve)
+    _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve, -math.inf)
     uc = curve[C_U]
     zc = curve[C_Z]
     lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n)
@@ -220,10 +220,11 @@ def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve):  # pragma: no cover
+def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run):  # pragma: no cover
     """The curve samples of the wheel samples i0 .. i0 + m - 1 into ``curve[:, :m]`` (module docstring; the
     rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), with the folding guard (a
-    running maximum of the lateral positions from sample i0)."""
+    running maximum of the lateral positions from sample i0, started at ``run``: -inf, or the guard's value
+    after the samples before i0). Returns the guard's last value."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(yaw), math.sin(yaw)
     cu, cz, cdx, cuw, cR = curve[C_U], curve[C_Z], curve[C_DX], curve[C_UW], curve[C_R]
@@ -270,10 +271,12 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
             cz[q] = cz[q] + R * (1.0 - qq)
             cdx[q] = R * st * cp - sp * d
     if roll != 0.0 or yaw != 0.0:
-        uc = curve[C_U]
-        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
-            if uc[q] < uc[q - 1]:
-                uc[q] = uc[q - 1]
+        for q in range(m):  # guard against folding (InterferenceGeometry's class notes)
+            if cu[q] < run:
+                cu[q] = run
+            else:
+                run = cu[q]
+    return run
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -350,30 +353,53 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
         return 0, 0, 0
     qa = max(ca * ch, i0)
     qb = min((cb + 1) * ch, i1 - 1)
-    ca = qa // ch
-    qs = qa
-    if roll != 0.0 or yaw != 0.0:
-        # start early enough that no sample before qs can lie beyond sample qa (its lateral lower bound)
+    run = -math.inf
+    if (roll != 0.0 or yaw != 0.0) and qa > i0:
+        # the guard's value at qa: the samples from qs, early enough that none before qs can lie beyond sample qa
+        # (its lateral lower bound lo_qa); the chunk holding qa - 1 without its last sample qa (a chunk's bound
+        # covers its end sample, which the next chunk starts with)
         if roll == 0.0:
             dq = uw[qa]
         else:
             dq = cr * uw[qa] - sr * zw[qa]
-        lo_qa = lateral + cp * dq - Rw[qa] * asp * (1.0 + 1e-9) - 1e-12
-        cs = ca
-        while cs > c0 and bound[cs - 1 - c0] > lo_qa:
-            cs -= 1
-        qs = max(cs * ch, i0)
-    m = qb + 1 - qs
-    _curve_range(uw, zw, Rw, qs, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve)
+        cq = (qa - 1) // ch
+        zl, zh = czmin[cq], czmax[cq]
+        ua = uw[cq * ch]
+        dmin = ua if roll == 0.0 else cr * ua - max(sr * zl, sr * zh)
+        # the yaw shifts of these samples from the rail slopes their fixed-point passes can read (within
+        # R |sin psi| of u0): far smaller than the section's largest slope gives near the contact
+        reach = max(crmax[cq], Rw[qa]) * asp * (1.0 + 1e-9) + 1e-12
+        ja = int(math.floor((lateral + cp * dmin - reach - u0g) * inv_h)) - 1
+        dmx = max(dq, uw[qa - 1] if roll == 0.0 else cr * uw[qa - 1] - min(sr * zl, sr * zh))
+        jb = int(math.ceil((lateral + cp * dmx + reach - u0g) * inv_h)) + 1
+        sl = _block_max(sblk, n, min(max(ja, 0), n - 1), min(max(jb, 0), n - 1))
+        fq = min(fy, min(1.0, sl * asp) * (1.0 + 1e-9))
+        lo_qa = lateral + cp * dq - Rw[qa] * asp * fq - 1e-12
+        dyq = 0.0 if yaw == 0.0 else crmax[cq] * asp * fq + 1e-12
+        qs = qa          # the latest qs with every sample in i0 .. qs - 1 bounded by lo_qa
+        q0 = max(cq * ch, i0)
+        if q0 > i0 and bound[cq - 1 - c0] > lo_qa:
+            cs = cq      # the chunks before cq reach beyond: whole chunks
+            while cs > c0 and bound[cs - 1 - c0] > lo_qa:
+                cs -= 1
+            qs = max(cs * ch, i0)
+        else:
+            # chunk cq's samples back from qa - 1: the earliest one that can lie beyond lo_qa (its own bound) until
+            # the rest are bounded together (through the last of them: uw increases; the chunk's heights)
+            for p in range(qa - 1, q0 - 1, -1):
+                dm = uw[p] if roll == 0.0 else cr * uw[p] - min(sr * zl, sr * zh)
+                if lateral + cp * dm + dyq <= lo_qa:
+                    break
+                d = uw[p] if roll == 0.0 else cr * uw[p] - sr * zw[p]
+                dys = 0.0 if yaw == 0.0 else Rw[p] * asp * fq + 1e-12
+                if lateral + cp * d + dys > lo_qa:
+                    qs = p
+        if qs < qa:
+            run = _curve_range(uw, zw, Rw, qs, qa - qs, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run)
+    m = qb + 1 - qa
+    _curve_range(uw, zw, Rw, qa, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run)
     uc = curve[C_U]
     zc = curve[C_Z]
-    k = qa - qs
-    if k > 0:          # keep the samples from qa (the earlier ones only set the guard)
-        m -= k
-        for r in range(CURVE_ROWS):
-            row = curve[r]
-            for q in range(m):
-                row[q] = row[q + k]
     lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0g, h, n)
     return lo, hi, m
 
