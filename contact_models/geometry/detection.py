@@ -279,6 +279,29 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
     return run
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
+                   zblk):  # pragma: no cover - compiled
+    """:func:`separation_window`'s test of chunk cc: whether its samples can reach the rail, and the bound of
+    their curve's lateral position."""
+    ch, czmin, czmax, crmax = chunks
+    ua = uw[cc * ch]
+    ub = uw[min((cc + 1) * ch, uw.size - 1)]
+    zl, zh = czmin[cc], czmax[cc]
+    if roll == 0.0:
+        dmin, dmax, zlow = ua, ub, zl + vertical
+    else:
+        dmin = cr * ua - max(sr * zl, sr * zh)
+        dmax = cr * ub - min(sr * zl, sr * zh)
+        zlow = vertical + min(sr * ua, sr * ub) + cr * zl
+    umin = lateral + cp * dmin
+    umax = lateral + cp * dmax
+    dy = 0.0 if yaw == 0.0 else crmax[cc] * asp * fy + 1e-12
+    ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
+    jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
+    return zlow - _block_max(zblk, n, ja, jb) < 1e-12, umax + dy
+
+
 @numba.njit(cache=True, error_model="numpy")
 def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope, zblk, sblk, g, curve,
                       work):  # pragma: no cover - compiled
@@ -326,31 +349,22 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     c0 = i0 // ch
     c1 = (i1 - 2) // ch          # chunks holding the pairs (q, q + 1), i0 <= q < i1 - 1
     ca = -1
-    cb = -1
     run = -math.inf
-    for cc in range(c0, c1 + 1):
-        ua = uw[cc * ch]
-        ub = uw[min((cc + 1) * ch, uw.size - 1)]
-        zl, zh = czmin[cc], czmax[cc]
-        if roll == 0.0:
-            dmin, dmax, zlow = ua, ub, zl + vertical
-        else:
-            dmin = cr * ua - max(sr * zl, sr * zh)
-            dmax = cr * ub - min(sr * zl, sr * zh)
-            zlow = vertical + min(sr * ua, sr * ub) + cr * zl
-        umin = lateral + cp * dmin
-        umax = lateral + cp * dmax
-        dy = 0.0 if yaw == 0.0 else crmax[cc] * asp * fy + 1e-12
-        bound[cc - c0] = max(run, umax + dy)
-        run = bound[cc - c0]
-        ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
-        jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
-        if zlow - _block_max(zblk, n, ja, jb) < 1e-12:
-            if ca < 0:
-                ca = cc
-            cb = cc
+    for cc in range(c0, c1 + 1):     # the first chunk that can reach the rail, the bounds up to it
+        hit, top = _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
+                                  zblk)
+        run = max(run, top)
+        bound[cc - c0] = run
+        if hit:
+            ca = cc
+            break
     if ca < 0:
         return 0, 0, 0
+    cb = ca
+    for cc in range(c1, ca, -1):     # the last one (the chunks between are kept without a test)
+        if _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n, zblk)[0]:
+            cb = cc
+            break
     qa = max(ca * ch, i0)
     qb = min((cb + 1) * ch, i1 - 1)
     run = -math.inf
