@@ -575,11 +575,13 @@ def root_near(u, F, d, k, n):  # pragma: no cover - compiled
     return True, u[j] + w * (u[j + 1] - u[j]), d[j] + w * (d[j + 1] - d[j])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: no cover - compiled
     """:func:`detect` through :func:`separation_window`: the same interference intervals (every grid point
     with g < 0 is computed as :func:`detect` computes it), ``g`` written on ``lo:hi`` only and the curve
-    buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only."""
+    buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only.
+    Inlined into the kernel: the section it returns is then the packed one itself on a constant rail (no
+    references taken and dropped per call)."""
     sec = rail_section(track, pose[S])
     u, zr, slope = sec[0], sec[1], sec[2]
     lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
