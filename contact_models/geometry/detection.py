@@ -314,8 +314,9 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``,
     |slope|max the section's largest: the yaw solve reads the grid's slopes only; heights bounded by the
     section's block maxima ``zblk``, slopes by ``sblk``). The curve is computed for the samples of the first to
-    the last chunk kept, and from far enough before them that the folding guard (a running maximum from the
-    first sample) is the same (``work[0]``: per chunk, the running bound of the curve's lateral position).
+    the last chunk kept (found from either end), its folding guard (a running maximum from the first sample)
+    started from the samples before them that can lie beyond the first kept one (``work[0]``: per chunk up to
+    it, the running bound of the curve's lateral position; near it, per sample and local slopes).
     ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under them (elsewhere ``g`` is not
     written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
     """
@@ -390,7 +391,7 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
         fq = min(fy, min(1.0, sl * asp) * (1.0 + 1e-9))
         lo_qa = lateral + cp * dq - Rw[qa] * asp * fq - 1e-12
         dyq = 0.0 if yaw == 0.0 else crmax[cq] * asp * fq + 1e-12
-        qs = qa          # the latest qs with every sample in i0 .. qs - 1 bounded by lo_qa
+        qs = qa          # every sample in i0 .. qs - 1 bounded by lo_qa
         q0 = max(cq * ch, i0)
         if q0 > i0 and bound[cq - 1 - c0] > lo_qa:
             cs = cq      # the chunks before cq reach beyond: whole chunks
