@@ -241,8 +241,7 @@ def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, sl
                 cz[q] = vertical + sr * uw[i] + cr * zw[i]
             cdx[q] = 0.0
     else:
-        # yaw_point's arithmetic in passes over the samples: the slope lookups (gathers) apart, so that the
-        # square roots and divisions run as vector instructions (the same IEEE operations, bit for bit)
+        # yaw_point's arithmetic in passes, the slope lookups (gathers) apart: vector sqrt/div, the same IEEE ops
         for q in range(m):
             i = i0 + q
             cuw[q] = uw[i]
@@ -370,9 +369,8 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     qb = min((cb + 1) * ch, i1 - 1)
     run = -math.inf
     if (roll != 0.0 or yaw != 0.0) and qa > i0:
-        # the guard's value at qa: the samples from qs, early enough that none before qs can lie beyond sample qa
-        # (its lateral lower bound lo_qa); the chunk holding qa - 1 without its last sample qa (a chunk's bound
-        # covers its end sample, which the next chunk starts with)
+        # the guard's value at qa: the samples from qs, none before which can lie beyond sample qa (lower bound
+        # lo_qa); chunk cq holding qa - 1 per sample (a chunk's bound covers its end sample, the next one's first)
         if roll == 0.0:
             dq = uw[qa]
         else:
@@ -381,8 +379,7 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
         zl, zh = czmin[cq], czmax[cq]
         ua = uw[cq * ch]
         dmin = ua if roll == 0.0 else cr * ua - max(sr * zl, sr * zh)
-        # the yaw shifts of these samples from the rail slopes their fixed-point passes can read (within
-        # R |sin psi| of u0): far smaller than the section's largest slope gives near the contact
+        # their yaw shifts from the rail slopes their fixed-point passes can read (within R |sin psi| of u0)
         reach = max(crmax[cq], Rw[qa]) * asp * (1.0 + 1e-9) + 1e-12
         ja = int(math.floor((lateral + cp * dmin - reach - u0g) * inv_h)) - 1
         dmx = max(dq, uw[qa - 1] if roll == 0.0 else cr * uw[qa - 1] - min(sr * zl, sr * zh))
