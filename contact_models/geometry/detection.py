@@ -119,6 +119,20 @@ def curve_on_grid(uc, vals, m, u, i0, i1, out):  # pragma: no cover - compiled
         out[i - i0] = vals[q] + w * (vals[q + 1] - vals[q])
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _slope_at(slope_grid, uq, u0g, inv_h):  # pragma: no cover - compiled
+    """The rail slope at uq, linear between the grid points ``u0g + i h`` (``inv_h = 1/h``), clamped."""
+    m = slope_grid.size
+    t = (uq - u0g) * inv_h
+    if t <= 0.0:
+        return slope_grid[0]
+    if t >= m - 1:
+        return slope_grid[m - 1]
+    j = int(t)
+    w = t - j
+    return slope_grid[j] + w * (slope_grid[j + 1] - slope_grid[j])
+
+
 @numba.njit(cache=True, error_model="numpy")
 def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no cover - compiled
     """The wheel-point solve: lowest point of a yawed wheel circle above a locally straight rail.
@@ -128,22 +142,12 @@ def yaw_point(d, z, R, lateral, cp, sp, u0g, inv_h, slope_grid):  # pragma: no c
     fixed-point passes on the rail slope (uniform grid ``u0g + i h``, ``inv_h = 1/h``). Returns the
     point's rail-frame lateral position, height and lead ahead of the wheel centre [m].
     """
-    m = slope_grid.size
     u0 = lateral + cp * d
     uq = u0
     st = 0.0
     q = 1.0
     for _ in range(2):
-        t = (uq - u0g) * inv_h
-        if t <= 0.0:
-            sl = slope_grid[0]
-        elif t >= m - 1:
-            sl = slope_grid[m - 1]
-        else:
-            j = int(t)
-            w = t - j
-            sl = slope_grid[j] + w * (slope_grid[j + 1] - slope_grid[j])
-        x = sl * sp
+        x = _slope_at(slope_grid, uq, u0g, inv_h) * sp
         q = 1.0 / math.sqrt(1.0 + x * x)
         st = x * q
         uq = u0 + R * st * sp
@@ -174,7 +178,7 @@ def separation(wheel, lateral, vertical, roll, yaw, u, zr, slope, g, curve):  # 
     m = i1 - i0
     if m < 2:
         return 0, 0, 0
-    _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve)
+    _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0, 1.0 / h, slope, curve, -math.inf)
     uc = curve[C_U]
     zc = curve[C_Z]
     lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0, h, n)
@@ -217,36 +221,85 @@ def _block_max(blk, n, i0, i1):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve):  # pragma: no cover
+def _curve_range(uw, zw, Rw, i0, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run):  # pragma: no cover
     """The curve samples of the wheel samples i0 .. i0 + m - 1 into ``curve[:, :m]`` (module docstring; the
     rolled profile point, then the yawed circle's lowest point by :func:`yaw_point`), with the folding guard (a
-    running maximum of the lateral positions from sample i0)."""
+    running maximum of the lateral positions from sample i0, started at ``run``: -inf, or the guard's value
+    after the samples before i0). Returns the guard's last value."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(yaw), math.sin(yaw)
-    for q in range(m):
-        i = i0 + q
-        if roll == 0.0:
-            d = uw[i]
-            z = zw[i] + vertical
-        else:
-            d = cr * uw[i] - sr * zw[i]
-            z = vertical + sr * uw[i] + cr * zw[i]
-        curve[C_UW, q] = uw[i]
-        curve[C_R, q] = Rw[i]
-        if yaw == 0.0:
-            curve[C_U, q] = d + lateral
-            curve[C_Z, q] = z
-            curve[C_DX, q] = 0.0
-        else:
-            uq, zq, dq = yaw_point(d, z, Rw[i], lateral, cp, sp, u0g, inv_h, slope)
-            curve[C_U, q] = uq
-            curve[C_Z, q] = zq
-            curve[C_DX, q] = dq
+    cu, cz, cdx, cuw, cR = curve[C_U], curve[C_Z], curve[C_DX], curve[C_UW], curve[C_R]
+    if yaw == 0.0:
+        for q in range(m):
+            i = i0 + q
+            cuw[q] = uw[i]
+            cR[q] = Rw[i]
+            if roll == 0.0:
+                cu[q] = uw[i] + lateral
+                cz[q] = zw[i] + vertical
+            else:
+                cu[q] = cr * uw[i] - sr * zw[i] + lateral
+                cz[q] = vertical + sr * uw[i] + cr * zw[i]
+            cdx[q] = 0.0
+    else:
+        # yaw_point's arithmetic in passes, the slope lookups (gathers) apart: vector sqrt/div, the same IEEE ops
+        for q in range(m):
+            i = i0 + q
+            cuw[q] = uw[i]
+            cR[q] = Rw[i]
+            if roll == 0.0:
+                cdx[q] = uw[i]        # d, the lateral offset (C_DX until the last pass)
+                cz[q] = zw[i] + vertical
+            else:
+                cdx[q] = cr * uw[i] - sr * zw[i]
+                cz[q] = vertical + sr * uw[i] + cr * zw[i]
+        for q in range(m):            # C_U: the slope at u0 = lateral + cp d
+            cu[q] = _slope_at(slope, lateral + cp * cdx[q], u0g, inv_h)
+        for q in range(m):            # C_U: the first fixed-point pass's uq
+            x = cu[q] * sp
+            st = x * (1.0 / math.sqrt(1.0 + x * x))
+            cu[q] = (lateral + cp * cdx[q]) + cR[q] * st * sp
+        for q in range(m):            # C_U: the slope at uq
+            cu[q] = _slope_at(slope, cu[q], u0g, inv_h)
+        for q in range(m):
+            d = cdx[q]
+            R = cR[q]
+            x = cu[q] * sp
+            qq = 1.0 / math.sqrt(1.0 + x * x)
+            st = x * qq
+            cu[q] = (lateral + cp * d) + R * st * sp
+            cz[q] = cz[q] + R * (1.0 - qq)
+            cdx[q] = R * st * cp - sp * d
     if roll != 0.0 or yaw != 0.0:
-        uc = curve[C_U]
-        for q in range(1, m):  # guard against folding (InterferenceGeometry's class notes)
-            if uc[q] < uc[q - 1]:
-                uc[q] = uc[q - 1]
+        for q in range(m):  # guard against folding (InterferenceGeometry's class notes)
+            if cu[q] < run:
+                cu[q] = run
+            else:
+                run = cu[q]
+    return run
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
+                   zblk):  # pragma: no cover - compiled
+    """:func:`separation_window`'s test of chunk cc: whether its samples can reach the rail, and the bound of
+    their curve's lateral position."""
+    ch, czmin, czmax, crmax = chunks
+    ua = uw[cc * ch]
+    ub = uw[min((cc + 1) * ch, uw.size - 1)]
+    zl, zh = czmin[cc], czmax[cc]
+    if roll == 0.0:
+        dmin, dmax, zlow = ua, ub, zl + vertical
+    else:
+        dmin = cr * ua - max(sr * zl, sr * zh)
+        dmax = cr * ub - min(sr * zl, sr * zh)
+        zlow = vertical + min(sr * ua, sr * ub) + cr * zl
+    umin = lateral + cp * dmin
+    umax = lateral + cp * dmax
+    dy = 0.0 if yaw == 0.0 else crmax[cc] * asp * fy + 1e-12
+    ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
+    jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
+    return zlow - _block_max(zblk, n, ja, jb) < 1e-12, umax + dy
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -261,8 +314,9 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``,
     |slope|max the section's largest: the yaw solve reads the grid's slopes only; heights bounded by the
     section's block maxima ``zblk``, slopes by ``sblk``). The curve is computed for the samples of the first to
-    the last chunk kept, and from far enough before them that the folding guard (a running maximum from the
-    first sample) is the same (``work[0]``: per chunk, the running bound of the curve's lateral position).
+    the last chunk kept (found from either end), its folding guard (a running maximum from the first sample)
+    started from the samples before them that can lie beyond the first kept one (``work[0]``: per chunk up to
+    it, the running bound of the curve's lateral position; near it, per sample and local slopes).
     ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under them (elsewhere ``g`` is not
     written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
     """
@@ -296,57 +350,69 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     c0 = i0 // ch
     c1 = (i1 - 2) // ch          # chunks holding the pairs (q, q + 1), i0 <= q < i1 - 1
     ca = -1
-    cb = -1
     run = -math.inf
-    for cc in range(c0, c1 + 1):
-        ua = uw[cc * ch]
-        ub = uw[min((cc + 1) * ch, uw.size - 1)]
-        zl, zh = czmin[cc], czmax[cc]
-        if roll == 0.0:
-            dmin, dmax, zlow = ua, ub, zl + vertical
-        else:
-            dmin = cr * ua - max(sr * zl, sr * zh)
-            dmax = cr * ub - min(sr * zl, sr * zh)
-            zlow = vertical + min(sr * ua, sr * ub) + cr * zl
-        umin = lateral + cp * dmin
-        umax = lateral + cp * dmax
-        dy = 0.0 if yaw == 0.0 else crmax[cc] * asp * fy + 1e-12
-        bound[cc - c0] = max(run, umax + dy)
-        run = bound[cc - c0]
-        ja = int(math.floor((umin - dy - u0g) * inv_h)) - 1
-        jb = int(math.ceil((umax + dy - u0g) * inv_h)) + 1
-        if zlow - _block_max(zblk, n, ja, jb) < 1e-12:
-            if ca < 0:
-                ca = cc
-            cb = cc
+    for cc in range(c0, c1 + 1):     # the first chunk that can reach the rail, the bounds up to it
+        hit, top = _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
+                                  zblk)
+        run = max(run, top)
+        bound[cc - c0] = run
+        if hit:
+            ca = cc
+            break
     if ca < 0:
         return 0, 0, 0
+    cb = ca
+    for cc in range(c1, ca, -1):     # the last one (the chunks between are kept without a test)
+        if _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n, zblk)[0]:
+            cb = cc
+            break
     qa = max(ca * ch, i0)
     qb = min((cb + 1) * ch, i1 - 1)
-    ca = qa // ch
-    qs = qa
-    if roll != 0.0 or yaw != 0.0:
-        # start early enough that no sample before qs can lie beyond sample qa (its lateral lower bound)
+    run = -math.inf
+    if (roll != 0.0 or yaw != 0.0) and qa > i0:
+        # the guard's value at qa: the samples from qs, none before which can lie beyond sample qa (lower bound
+        # lo_qa); chunk cq holding qa - 1 per sample (a chunk's bound covers its end sample, the next one's first)
         if roll == 0.0:
             dq = uw[qa]
         else:
             dq = cr * uw[qa] - sr * zw[qa]
-        lo_qa = lateral + cp * dq - Rw[qa] * asp * (1.0 + 1e-9) - 1e-12
-        cs = ca
-        while cs > c0 and bound[cs - 1 - c0] > lo_qa:
-            cs -= 1
-        qs = max(cs * ch, i0)
-    m = qb + 1 - qs
-    _curve_range(uw, zw, Rw, qs, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve)
+        cq = (qa - 1) // ch
+        zl, zh = czmin[cq], czmax[cq]
+        ua = uw[cq * ch]
+        dmin = ua if roll == 0.0 else cr * ua - max(sr * zl, sr * zh)
+        # their yaw shifts from the rail slopes their fixed-point passes can read (within R |sin psi| of u0)
+        reach = max(crmax[cq], Rw[qa]) * asp * (1.0 + 1e-9) + 1e-12
+        ja = int(math.floor((lateral + cp * dmin - reach - u0g) * inv_h)) - 1
+        dmx = max(dq, uw[qa - 1] if roll == 0.0 else cr * uw[qa - 1] - min(sr * zl, sr * zh))
+        jb = int(math.ceil((lateral + cp * dmx + reach - u0g) * inv_h)) + 1
+        sl = _block_max(sblk, n, min(max(ja, 0), n - 1), min(max(jb, 0), n - 1))
+        fq = min(fy, min(1.0, sl * asp) * (1.0 + 1e-9))
+        lo_qa = lateral + cp * dq - Rw[qa] * asp * fq - 1e-12
+        dyq = 0.0 if yaw == 0.0 else crmax[cq] * asp * fq + 1e-12
+        qs = qa          # every sample in i0 .. qs - 1 bounded by lo_qa
+        q0 = max(cq * ch, i0)
+        if q0 > i0 and bound[cq - 1 - c0] > lo_qa:
+            cs = cq      # the chunks before cq reach beyond: whole chunks
+            while cs > c0 and bound[cs - 1 - c0] > lo_qa:
+                cs -= 1
+            qs = max(cs * ch, i0)
+        else:
+            # chunk cq's samples back from qa - 1: the earliest one that can lie beyond lo_qa (its own bound) until
+            # the rest are bounded together (through the last of them: uw increases; the chunk's heights)
+            for p in range(qa - 1, q0 - 1, -1):
+                dm = uw[p] if roll == 0.0 else cr * uw[p] - min(sr * zl, sr * zh)
+                if lateral + cp * dm + dyq <= lo_qa:
+                    break
+                d = uw[p] if roll == 0.0 else cr * uw[p] - sr * zw[p]
+                dys = 0.0 if yaw == 0.0 else Rw[p] * asp * fq + 1e-12
+                if lateral + cp * d + dys > lo_qa:
+                    qs = p
+        if qs < qa:
+            run = _curve_range(uw, zw, Rw, qs, qa - qs, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run)
+    m = qb + 1 - qa
+    _curve_range(uw, zw, Rw, qa, m, roll, yaw, vertical, lateral, u0g, inv_h, slope, curve, run)
     uc = curve[C_U]
     zc = curve[C_Z]
-    k = qa - qs
-    if k > 0:          # keep the samples from qa (the earlier ones only set the guard)
-        m -= k
-        for r in range(CURVE_ROWS):
-            row = curve[r]
-            for q in range(m):
-                row[q] = row[q + k]
     lo, hi = _gap_on_grid(uc, zc, m, u, zr, g, u0g, h, n)
     return lo, hi, m
 
@@ -508,11 +574,13 @@ def root_near(u, F, d, k, n):  # pragma: no cover - compiled
     return True, u[j] + w * (u[j + 1] - u[j]), d[j] + w * (d[j + 1] - d[j])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def detect_window(pose, wheel, chunks, track, g, curve, regs, work):  # pragma: no cover - compiled
     """:func:`detect` through :func:`separation_window`: the same interference intervals (every grid point
     with g < 0 is computed as :func:`detect` computes it), ``g`` written on ``lo:hi`` only and the curve
-    buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only."""
+    buffer holding the samples kept. For kernels that read ``g`` and the curve inside the intervals only.
+    Inlined into the kernel: the section it returns is then the packed one itself on a constant rail (no
+    references taken and dropped per call)."""
     sec = rail_section(track, pose[S])
     u, zr, slope = sec[0], sec[1], sec[2]
     lo, hi, m = separation_window(wheel, chunks, pose[LATERAL], pose[VERTICAL], pose[ROLL], pose[YAW], u, zr, slope,
