@@ -1,5 +1,6 @@
 """The report as a PDF: one page per figure (heavy data artists rasterised), the tables as text pages
-(TrueType fonts, so the text extracts); :func:`write_pdf` renders the :class:`reports.blocks.Report` that
+(TrueType fonts, so the text extracts), written as two parts of about equal work and joined (pypdf), so that
+:func:`reports.render.write_both` writes them at once; :func:`write_pdf` renders the :class:`reports.blocks.Report` that
 :func:`reports.render.build_report` built."""
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from benchmark.store import atomic_write_bytes
 from .blocks import FigureBlock, Report, TableBlock, TextBlock
 from .style import new_figure
 
-__all__ = ["write_pdf"]
+__all__ = ["write_pdf", "pdf_parts", "write_part", "join_parts"]
 
 
 _ROWS_PER_PAGE = 62
@@ -113,42 +114,90 @@ def _rasterize_heavy(fig: Figure) -> None:
 _Z_BELOW = 1e-3
 
 
-def write_pdf(report: Report, path) -> Path:
+def _page_items(report: Report) -> list[tuple]:
+    """The PDF's pages in order: ``("text", title, paragraphs)``, ``("figure", FigureBlock)``, ``("table",
+    TableBlock)`` (one item, its pages)."""
+    contents = [f"{i + 1}. {s.title}" for i, s in enumerate(report.sections)]
+    items: list[tuple] = [("text", report.title, [f"Results folder: {report.root}",
+                                                  f"Generated {report.generated_utc}", "Contents: " + "; ".join(contents)])]
+    for s in report.sections:
+        texts = [p for b in s.blocks if isinstance(b, TextBlock) for p in b.paragraphs]
+        if texts:
+            items.append(("text", s.title, texts))
+        items += [("figure", b) if isinstance(b, FigureBlock) else ("table", b)
+                  for b in s.blocks if isinstance(b, (FigureBlock, TableBlock))]
+    return items
+
+
+#: relative cost of writing an item's pages, for splitting the PDF in two parts of about equal work (measured on
+#: the main job's report: a figure page ~0.5 s, a table page ~0.15 s, a text page ~0.05 s)
+_COST = {"figure": 10.0, "table": 3.0, "text": 1.0}
+
+
+def pdf_parts(report: Report) -> tuple[list, list]:
+    """The PDF's pages as two parts of about equal writing cost (a function of the report only, so that the
+    PDF is the same whether the parts are written one after the other or at once)."""
+    items = _page_items(report)
+    cost = [_COST[it[0]] for it in items]
+    total, run, k = sum(cost), 0.0, 0
+    while k < len(items) and run + cost[k] / 2 < total / 2:
+        run += cost[k]
+        k += 1
+    return items[:k], items[k:]
+
+
+def write_part(items: list) -> bytes:
+    """The PDF of ``items`` (of :func:`pdf_parts`): one page per figure, table page and text page."""
     import matplotlib
     from matplotlib.backends.backend_pdf import PdfPages
-    path = Path(path)
     buf = io.BytesIO()
     with matplotlib.rc_context({"pdf.fonttype": 42}):
-        with PdfPages(buf, metadata={"Title": report.title, "Creator": "wrbench"}) as pdf:
-            contents = [f"{i + 1}. {s.title}" for i, s in enumerate(report.sections)]
-            pdf.savefig(_text_page(report.title, [f"Results folder: {report.root}", f"Generated {report.generated_utc}",
-                                                  "Contents: " + "; ".join(contents)]))
-            for s in report.sections:
-                texts = [p for b in s.blocks if isinstance(b, TextBlock) for p in b.paragraphs]
-                if texts:
-                    pdf.savefig(_text_page(s.title, texts))
-                for b in s.blocks:
-                    if isinstance(b, FigureBlock):
-                        _rasterize_heavy(b.figure)
-                        pdf.savefig(b.figure, dpi=_PDF_DPI)
-                    elif isinstance(b, TableBlock):
-                        for page in _table_pages(b):
-                            pdf.savefig(page)
+        with PdfPages(buf, metadata={"Creator": "wrbench"}) as pdf:
+            for it in items:
+                if it[0] == "text":
+                    pdf.savefig(_text_page(it[1], it[2]))
+                elif it[0] == "figure":
+                    _rasterize_heavy(it[1].figure)
+                    pdf.savefig(it[1].figure, dpi=_PDF_DPI)
+                else:
+                    for page in _table_pages(it[1]):
+                        pdf.savefig(page)
+    return buf.getvalue()
+
+
+def join_parts(report: Report, parts: list[bytes], path) -> Path:
+    """The parts' pages in order, as one PDF at ``path`` (pypdf; the pages' content streams and images as the
+    parts wrote them)."""
+    from pypdf import PdfReader, PdfWriter
+    writer = PdfWriter()
+    for part in parts:
+        writer.append(PdfReader(io.BytesIO(part)))
+    writer.add_metadata({"/Title": report.title, "/Creator": "wrbench"})
+    buf = io.BytesIO()
+    writer.write(buf)
+    path = Path(path)
     atomic_write_bytes(path, buf.getvalue())
     return path
 
 
-def _pdf_child(report: Report, path, parent_pid: int) -> None:
+def write_pdf(report: Report, path) -> Path:
+    """The report's PDF at ``path``: its two parts (:func:`pdf_parts`) written one after the other, joined
+    (:func:`reports.render.write_both` writes the same two parts at once, in two processes)."""
+    return join_parts(report, [write_part(items) for items in pdf_parts(report)], path)
+
+
+def _pdf_child(report: Report, items: list, path, parent_pid: int) -> None:
+    """Write the PDF part ``items`` to ``path`` in a forked child (:func:`reports.render.write_both`)."""
     from benchmark.procs import die_with_parent, reset_worker_signals
     reset_worker_signals()
     die_with_parent(parent_pid)
     try:
-        # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html drew every
+        # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html draws every
         # figure before write_pdf in one process, so here each is drawn once without rendering, for the same PDF
         # (except those whose PNG the parent had drawn before it forked this child: their state is settled)
-        for fig in report.figures:
-            if fig.drawn_in != parent_pid:
-                fig.figure.draw_without_rendering()
-        write_pdf(report, path)
+        for it in items:
+            if it[0] == "figure" and it[1].drawn_in != parent_pid:
+                it[1].figure.draw_without_rendering()
+        atomic_write_bytes(Path(path), write_part(items))
     except Exception:  # noqa: BLE001 - the parent writes it again and reports the error with its own message
         sys.exit(1)

@@ -553,28 +553,37 @@ def render_report(root, html_path=None, pdf_path=None, title: str = "wrbench rep
 
 
 def write_both(report: Report, html_path, pdf_path) -> None:
-    """The HTML and the PDF at once: a forked child writes the PDF (it inherits the built report, figures
-    included) while this process writes the HTML; both are the files :func:`write_html` and :func:`write_pdf`
-    write. Where ``fork`` is not available, or when the child fails, the PDF is written here (a failure then
-    raises with its own message)."""
+    """The HTML and the PDF at once: a forked child writes the PDF's first part (:func:`reports.pdf.pdf_parts`;
+    it inherits the built report, figures included) while this process writes the HTML and then the second
+    part; the parts are joined. The files are those :func:`write_html` and :func:`write_pdf` write. Where
+    ``fork`` is not available, or when the child fails, its part is written here (a failure then raises with
+    its own message)."""
     import multiprocessing as mp
     import os
 
     from benchmark.procs import stop_signals_blocked
+
+    from .pdf import join_parts, pdf_parts, write_part
     if "fork" not in mp.get_all_start_methods():
         write_html(report, html_path)
         write_pdf(report, pdf_path)
         return
-    proc = mp.get_context("fork").Process(target=_pdf_child, args=(report, pdf_path, os.getpid()),
+    first, second = pdf_parts(report)
+    part_path = Path(f"{pdf_path}.part1")
+    proc = mp.get_context("fork").Process(target=_pdf_child, args=(report, first, part_path, os.getpid()),
                                           name="wrbench report pdf", daemon=True)
     with stop_signals_blocked():
         proc.start()
     try:
         write_html(report, html_path)
+        rest = write_part(second)
         proc.join()
     finally:
         if proc.is_alive():
             proc.terminate()
             proc.join(timeout=5)
-    if proc.exitcode != 0:
-        write_pdf(report, pdf_path)
+    try:
+        head = part_path.read_bytes() if proc.exitcode == 0 else write_part(first)
+    finally:
+        part_path.unlink(missing_ok=True)
+    join_parts(report, [head, rest], pdf_path)
