@@ -68,7 +68,11 @@ def test_bench_creep_point_run1_conformal(benchmark):
 @pytest.mark.parametrize("creep", [False, True])
 def test_bench_static_sweeps_runs12_33_shifts(benchmark, creep):
     """#10 targets: the half-space reference over 33-shift sweeps of Runs 1 and 2, both wheels (132 solves at a
-    prescribed vertical load; with the exact steady-rolling creep forces or without). Was ~5 min per run."""
+    prescribed vertical load; with the exact steady-rolling creep forces or without). Was ~5 min per run.
+    A speed measurement only (``make benchmarks``): skipped in the test suite, where the warm-started sweeps
+    are held equal to cold solves (tests/contact_models/test_halfspace.py, test_exact_rolling.py)."""
+    if benchmark.disabled:
+        pytest.skip("a speed measurement: run it with --benchmark-enable (make benchmarks)")
     pytest.importorskip("scenarios.loader")
     from contact_models.sweep import shift_values, static_sweep
     from scenarios.sweep_setup import track_setups
