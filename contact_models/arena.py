@@ -36,7 +36,7 @@ __all__ = ["Arena", "arena", "f1", "f2", "f3", "f5", "g1", "i1", "i2", "fs", "iv
 #: Columns of a header row: offset, size, ndim, shape (up to 5 dimensions).
 N_HEADER = 8
 _MAX_NDIM = 5
-_ALIGN = 8          # each array leaf starts on a multiple of 8 elements (64 bytes from the buffer's start)
+_ALIGN = 8          # each array leaf starts on a multiple of 8 elements of its buffer
 
 
 _BUF = {"f": 0, "g": 1, "i": 2}      # the leaf kinds' buffers in data
