@@ -575,14 +575,14 @@ def write_both(report: Report, html_path, pdf_path) -> None:
     with stop_signals_blocked():
         proc.start()
     try:
-        write_html(report, html_path)
-        rest = write_part(second)
-        proc.join()
-    finally:
-        if proc.is_alive():
-            proc.terminate()
-            proc.join(timeout=5)
-    try:
+        try:
+            write_html(report, html_path)
+            rest = write_part(second)
+            proc.join()
+        finally:
+            if proc.is_alive():
+                proc.terminate()
+                proc.join(timeout=5)
         head = part_path.read_bytes() if proc.exitcode == 0 else write_part(first)
     finally:
         part_path.unlink(missing_ok=True)
