@@ -32,9 +32,9 @@ import numpy as np
 from ..arena import f1, fs, iv
 from ..kernel import LATERAL, ROLL, S, VERTICAL, YAW
 from ..uniform_table import bracket
-from .rail_track import BLK, rail_section
+from .rail_track import BLK, rail_section, track_view
 
-__all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "wheel_view", "chunks_view", "yaw_point", "separation", "separation_window",
+__all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "wheel_view", "chunks_view", "online_view", "yaw_point", "separation", "separation_window",
            "intervals", "curve_interp", "curve_on_grid",
            "grid_lerp", "normal_overlap",
            "parabolic_min", "parabolic_max", "root_near",
@@ -612,3 +612,13 @@ def wheel_view(F, H, k):  # pragma: no cover - compiled
 def chunks_view(F, I, H, k):  # pragma: no cover - compiled
     """(the :func:`wheel_chunks` tuple packed from leaf k on, the next leaf)."""
     return (iv(I, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3)), k + 4
+
+
+@numba.njit(cache=True, inline="always")
+def online_view(data):  # pragma: no cover - compiled
+    """``(F, I, H, prm, wheel, track, next leaf)`` of an online-detection kernel's arena, whose tree starts
+    ``(prm, wheel_arrays(...), pack_rail(...))`` (hertz-simple, kp-fastsim, mubodyn-like)."""
+    F, _, I, H = data
+    wheel, k = wheel_view(F, H, 1)
+    track, k = track_view(F, I, H, k)
+    return F, I, H, f1(F, H, 0), wheel, track, k

@@ -24,8 +24,8 @@ import numpy as np
 
 from ...arena import arena, f1, f2
 from ...geometry.detection import (CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_U, R_UW, R_Z, chunks_view,
-                                   detect_window, wheel_chunks, wheel_view)
-from ...geometry.rail_track import spline_point, track_view
+                                   detect_window, online_view, wheel_chunks)
+from ...geometry.rail_track import spline_point
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, LATERAL_RATE, MZ, N, PEN, PEN_RATE, PHI, PMAX,
                        ROLL_RATE, SPEED, SPIN, VERTICAL, VERTICAL_RATE, XI, Y_RAIL, Y_WHEEL, YAW, YAW_RATE, Z_RAIL)
 from ...normal.hertz import hertz_mnr_tabulated, hertz_table_view
@@ -148,16 +148,14 @@ def _patch(reg, pose, sec, prm, hertz, kal, wheel_tab, rail_k, o):  # pragma: no
 @numba.njit(cache=True, inline="always")
 def unpack(data):  # pragma: no cover - compiled
     """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
-    F, _, I, H = data
-    wheel, k = wheel_view(F, H, 1)
-    track, k = track_view(F, I, H, k)
+    F, I, H, prm, wheel, track, k = online_view(data)
     hertz, k = hertz_table_view(F, H, k)
     kal, k = table_view(F, H, k)
     wheel_tab, k = table_view(F, H, k)
     rail_k, k = table_view(F, H, k)
     work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2), f2(F, H, k + 3))
     chunks, _ = chunks_view(F, I, H, k + 4)
-    return f1(F, H, 0), wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks
+    return prm, wheel, track, hertz, kal, wheel_tab, rail_k, work, chunks
 
 
 @numba.njit(cache=True, error_model="numpy")

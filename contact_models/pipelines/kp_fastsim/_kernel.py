@@ -25,9 +25,9 @@ import numpy as np
 from ...arena import arena, f1, f2, f3, i1
 from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_ANGLE, R_DX, R_PEN, R_RADIUS,
                                    R_START, R_STOP, R_U, R_UW, R_Z, chunks_view, curve_interp, curve_on_grid,
-                                   detect_window, wheel_chunks, wheel_view)
+                                   detect_window, online_view, wheel_chunks)
 from ...geometry.kinematics import point_slip, pose_trig
-from ...geometry.rail_track import rail_height_at, track_view
+from ...geometry.rail_track import rail_height_at
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
                        VERTICAL, XI, Y_RAIL, Y_WHEEL, YAW, Z_RAIL)
 from ...normal.kik_piotrowski import influence_at, kernel_table_view
@@ -333,15 +333,13 @@ def _region(reg, g, u, zr, slope, curve, m, pose, trig, prm, kptab, kal, extra_r
 @numba.njit(cache=True, inline="always")
 def unpack(data):  # pragma: no cover - compiled
     """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
-    F, _, I, H = data
-    wheel, k = wheel_view(F, H, 1)
-    track, k = track_view(F, I, H, k)
+    F, I, H, prm, wheel, track, k = online_view(data)
     kptab, k = kernel_table_view(F, H, k)
     kal, k = table_view(F, H, k)
     work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2), f2(F, H, k + 3), f3(F, H, k + 4), i1(I, H, k + 5),
             f2(F, H, k + 6), f2(F, H, k + 7))
     chunks, _ = chunks_view(F, I, H, k + 8)
-    return f1(F, H, 0), wheel, track, kptab, kal, work, chunks
+    return prm, wheel, track, kptab, kal, work, chunks
 
 
 @numba.njit(cache=True)

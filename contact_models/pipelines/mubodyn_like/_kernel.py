@@ -22,9 +22,9 @@ import numpy as np
 from ...arena import arena, f1, f2, f3, i1
 from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_START, R_STOP, _interp_grid,
                                    curve_interp, curve_on_grid, detect, grid_lerp, normal_overlap, parabolic_max,
-                                   root_near, wheel_view)
+                                   online_view, root_near)
 from ...geometry.kinematics import point_slip, pose_trig
-from ...geometry.rail_track import rail_height_at, section_view, spline_point, track_view
+from ...geometry.rail_track import rail_height_at, section_view, spline_point
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
                        VERTICAL, XI, Y_RAIL, Y_WHEEL, YAW, Z_RAIL)
 from ...normal.dissipation import restitution_force_nb
@@ -131,9 +131,7 @@ def _point(mp, u, zr, slope, a0, d, F, n, curve, m, pose, trig, prm, track, pt):
 @numba.njit(cache=True, inline="always")
 def unpack(data):  # pragma: no cover - compiled
     """The tuple of :func:`pack` from the kernel's arena ``data`` (:mod:`contact_models.arena`)."""
-    F, _, I, H = data
-    wheel, k = wheel_view(F, H, 1)
-    track, k = track_view(F, I, H, k)
+    F, I, H, prm, wheel, track, k = online_view(data)
     hertz, k = hertz_table_view(F, H, k)
     wheel_spline, k = section_view(F, I, H, k)
     work = (f1(F, H, k), f2(F, H, k + 1), f2(F, H, k + 2),
@@ -141,7 +139,7 @@ def unpack(data):  # pragma: no cover - compiled
             f1(F, H, k + 9), f1(F, H, k + 10), f1(F, H, k + 11),
             f2(F, H, k + 12), f2(F, H, k + 13), f1(F, H, k + 14), f1(F, H, k + 15), f1(F, H, k + 16), f1(F, H, k + 17),
             f2(F, H, k + 18), f1(F, H, k + 19), f1(F, H, k + 20), f3(F, H, k + 21), i1(I, H, k + 22), f2(F, H, k + 23))
-    return f1(F, H, 0), wheel, track, hertz, wheel_spline, work
+    return prm, wheel, track, hertz, wheel_spline, work
 
 
 @numba.njit(cache=True)
