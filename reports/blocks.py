@@ -10,7 +10,10 @@ from dataclasses import dataclass, field
 import pandas as pd
 from matplotlib.figure import Figure
 
-__all__ = ["FigureBlock", "TableBlock", "TextBlock", "Section", "Report"]
+__all__ = ["FigureBlock", "TableBlock", "TextBlock", "Section", "Report", "PNG_DPI"]
+
+#: resolution of the HTML's figures; every figure is laid out once, at it (:meth:`FigureBlock.settle`)
+PNG_DPI = 100
 
 
 @dataclass
@@ -22,16 +25,32 @@ class FigureBlock:
     missing: str | None = None      # why the figure is (partly) missing
 
     _png: bytes | None = field(default=None, repr=False)
-    #: the process that drew the PNG (its first draw, which settles e.g. the limits of equal-aspect axes)
+    #: the process whose copy of the figure has been drawn (its first draw settles e.g. the limits of equal-aspect
+    #: axes, and its constrained layout, at PNG_DPI)
     drawn_in: int | None = field(default=None, repr=False)
 
     def png(self) -> bytes:
         if self._png is None:
             buf = io.BytesIO()
-            self.figure.savefig(buf, format="png", dpi=100)
+            self.figure.savefig(buf, format="png", dpi=PNG_DPI)
             self._png = buf.getvalue()
             self.drawn_in = os.getpid()
         return self._png
+
+    def settle(self) -> None:
+        """Draw the figure once in this process without rendering, as its PNG does (layout at :data:`PNG_DPI`),
+        unless it has been drawn here already. The PDF then keeps that layout (:func:`reports.pdf.write_part`), so
+        every figure is laid out once, the same way whichever process writes it."""
+        if self.drawn_in == os.getpid():
+            return
+        fig = self.figure
+        dpi = fig.dpi
+        fig.dpi = PNG_DPI
+        try:
+            fig.draw_without_rendering()
+        finally:
+            fig.dpi = dpi
+        self.drawn_in = os.getpid()
 
 
 @dataclass

@@ -6,8 +6,10 @@
 from __future__ import annotations
 
 import io
+import os
 import sys
 import textwrap
+from contextlib import contextmanager
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -157,12 +159,27 @@ def write_part(items: list) -> bytes:
                 if it[0] == "text":
                     pdf.savefig(_text_page(it[1], it[2]))
                 elif it[0] == "figure":
+                    it[1].settle()
                     _rasterize_heavy(it[1].figure)
-                    pdf.savefig(it[1].figure, dpi=_PDF_DPI)
+                    with _layout_kept(it[1].figure):
+                        pdf.savefig(it[1].figure, dpi=_PDF_DPI)
                 else:
                     for page in _table_pages(it[1]):
                         pdf.savefig(page)
     return buf.getvalue()
+
+
+@contextmanager
+def _layout_kept(fig: Figure):
+    """The figure's layout engine switched off (its axes stay where its last draw put them) while the PDF page is
+    written: a constrained layout costs ~0.2 s per figure, and the PNG's draw (or :meth:`FigureBlock.settle`) has
+    computed it already."""
+    engine = fig.get_layout_engine()
+    fig.set_layout_engine("none")
+    try:
+        yield
+    finally:
+        fig.set_layout_engine(engine)
 
 
 def join_parts(report: Report, parts: list[bytes], path) -> Path:
@@ -192,12 +209,11 @@ def _pdf_child(report: Report, items: list, path, parent_pid: int) -> None:
     reset_worker_signals()
     die_with_parent(parent_pid)
     try:
-        # a figure's first draw settles its state (e.g. the limits of equal-aspect axes); write_html draws every
-        # figure before write_pdf in one process, so here each is drawn once without rendering, for the same PDF
-        # (except those whose PNG the parent had drawn before it forked this child: their state is settled)
+        # the figures the parent had drawn before it forked this child are drawn here too (their state is
+        # inherited); write_part settles the others (FigureBlock.settle), as it does in one process
         for it in items:
-            if it[0] == "figure" and it[1].drawn_in != parent_pid:
-                it[1].figure.draw_without_rendering()
+            if it[0] == "figure" and it[1].drawn_in == parent_pid:
+                it[1].drawn_in = os.getpid()
         atomic_write_bytes(Path(path), write_part(items))
     except Exception:  # noqa: BLE001 - the parent writes it again and reports the error with its own message
         sys.exit(1)

@@ -62,3 +62,40 @@ def test_one_raster_pass_per_axes(monkeypatch):
     fig, *_ = _figure()
     _rasterize_heavy(fig)
     assert _raster_passes(fig, monkeypatch) * 3 == in_place
+
+
+def test_a_figure_is_laid_out_once_and_its_pdf_page_keeps_the_png_layout(monkeypatch):
+    """The constrained layout runs once per figure: in the PNG's draw (or FigureBlock.settle, at the PNG's
+    resolution, for a figure not drawn in this process); write_part keeps it (the axes where the PNG put them) and
+    gives the figure its layout engine back."""
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    from reports.blocks import FigureBlock
+    from reports.pdf import write_part
+    runs = [0]
+    execute = ConstrainedLayoutEngine.execute
+
+    def counting(self, fig):
+        runs[0] += 1
+        return execute(self, fig)
+
+    monkeypatch.setattr(ConstrainedLayoutEngine, "execute", counting)
+    for drawn in (True, False):
+        fig = new_figure(6, 4)
+        for k in range(2):
+            ax = fig.add_subplot(1, 2, k + 1)
+            ax.plot([0, 1], [0, 10 ** (3 * k)])
+            ax.set_ylabel("a long label " * (k + 1))
+        block = FigureBlock("f", "title", fig)
+        runs[0] = 0
+        if drawn:
+            block.png()
+        else:
+            block.settle()
+        placed = [ax.get_position().bounds for ax in fig.axes]
+        assert runs[0] == 1
+        assert placed != [ax.get_position(original=True).bounds for ax in new_figure(6, 4).subplots(1, 2)]
+        pdf = write_part([("figure", block)])
+        assert pdf.startswith(b"%PDF") and runs[0] == 1
+        assert [ax.get_position().bounds for ax in fig.axes] == placed
+        assert isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)

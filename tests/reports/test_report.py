@@ -362,10 +362,11 @@ def test_creep_characterisation_section_with_the_curves_and_the_reference_tracti
 def test_html_and_pdf_written_at_once_equal_the_serial_ones(results, tmp_path, png):
     """render_report writes the PDF in a forked child while it writes the HTML (write_both); the files equal
     those of write_html then write_pdf in one process (the fixture's, from another build of the same store):
-    the HTML byte for byte and every PDF page's content stream and images, the generation time masked. (The
-    child draws each figure once without rendering first, as the HTML's PNGs did in one process: a figure's
-    first draw settles e.g. the limits of equal-aspect axes; with ``png`` the figures built in the parent are
-    drawn there during the build, before the child is forked, and the child does not draw them again.)"""
+    the HTML byte for byte and every PDF page's content stream and images, the generation time masked. (Every
+    figure is laid out once, at the PNG's resolution, and the PDF keeps that layout: the child draws the figures
+    it has not inherited drawn (FigureBlock.settle) as the HTML's PNGs did in one process; a figure's first draw
+    settles e.g. the limits of equal-aspect axes and its constrained layout. With ``png`` the figures built in the
+    parent are drawn there during the build, before the child is forked, and the child does not draw them again.)"""
     pypdf = pytest.importorskip("pypdf")
     from reports.render import build_report, write_both
     out, _ = results
