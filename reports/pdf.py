@@ -175,6 +175,9 @@ def _layout_kept(fig: Figure):
     written: a constrained layout costs ~0.2 s per figure, and the PNG's draw (or :meth:`FigureBlock.settle`) has
     computed it already."""
     engine = fig.get_layout_engine()
+    if engine is None:          # nothing to keep (and set_layout_engine(None) would read the rcParams)
+        yield
+        return
     fig.set_layout_engine("none")
     try:
         yield
