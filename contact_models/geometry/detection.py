@@ -54,23 +54,31 @@ def wheel_arrays(geo) -> tuple:
             float(geo._zmax), float(geo._Rmax))
 
 
-#: Length of a chunk of wheel samples of :func:`wheel_chunks` [m] (the resolution of the window's bounds).
+#: Length of a chunk of wheel samples of :func:`wheel_chunks` [m] (the resolution of the window's scan).
 CHUNK_LENGTH = 1.5e-3
+#: Sub-chunks per chunk: the window's first and last chunks are trimmed to them (the resolution of its bounds).
+N_SUB = 5
 
 
-def wheel_chunks(wheel: tuple, length: float = CHUNK_LENGTH) -> tuple:
-    """Bounds of the wheel samples of :func:`wheel_arrays` by chunks, for :func:`separation_window`:
-    ``(ch, zw_min, zw_max, R_max)``; chunk c holds the samples ``c ch .. (c + 1) ch`` (both ends, so every
-    pair of neighbouring samples lies in one chunk)."""
-    uw, zw, Rw = wheel[0], wheel[1], wheel[2]
-    hw = float(uw[1] - uw[0])
-    ch = max(int(round(length / hw)), 4)
-    nc = (uw.size - 1 + ch - 1) // ch
+def _chunk_bounds(zw, Rw, ch: int) -> tuple:
+    n = zw.size
+    nc = (n - 1 + ch - 1) // ch
     zmin, zmax, rmax = np.zeros(nc), np.zeros(nc), np.zeros(nc)
     for c in range(nc):
-        sl = slice(c * ch, min((c + 1) * ch, uw.size - 1) + 1)
+        sl = slice(c * ch, min((c + 1) * ch, n - 1) + 1)
         zmin[c], zmax[c], rmax[c] = zw[sl].min(), zw[sl].max(), Rw[sl].max()
     return (ch, zmin, zmax, rmax)
+
+
+def wheel_chunks(wheel: tuple, length: float = CHUNK_LENGTH, n_sub: int = N_SUB) -> tuple:
+    """Bounds of the wheel samples of :func:`wheel_arrays` by chunks, for :func:`separation_window`:
+    ``(ch, zw_min, zw_max, R_max)`` of the chunks, then the same of the sub-chunks (``n_sub`` to a chunk, ``ch =
+    n_sub sch``); chunk c holds the samples ``c ch .. (c + 1) ch`` (both ends, so every pair of neighbouring
+    samples lies in one chunk), sub-chunk s the samples ``s sch .. (s + 1) sch``."""
+    uw, zw, Rw = wheel[0], wheel[1], wheel[2]
+    hw = float(uw[1] - uw[0])
+    sch = max(int(round(length / n_sub / hw)), 2)
+    return _chunk_bounds(zw, Rw, n_sub * sch) + _chunk_bounds(zw, Rw, sch)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -314,14 +322,18 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     ``|R sin(theta) sin(psi)| <= R |sin psi| min(1, |slope|max |sin psi|)``, ``tan theta = slope sin psi``,
     |slope|max the section's largest: the yaw solve reads the grid's slopes only; heights bounded by the
     section's block maxima ``zblk``, slopes by ``sblk``). The curve is computed for the samples of the first to
-    the last chunk kept (found from either end), its folding guard (a running maximum from the first sample)
+    the last chunk kept (found from either end), trimmed to their first and last sub-chunks kept (the same test
+    on the sub-chunks' bounds), its folding guard (a running maximum from the first sample)
     started from the samples before them that can lie beyond the first kept one (``work[0]``: per chunk up to
     it, the running bound of the curve's lateral position; near it, per sample and local slopes).
     ``curve[:, :m]`` holds the kept samples, ``g[lo:hi]`` the grid points under them (elsewhere ``g`` is not
     written). Returns ``(lo, hi, m)``; m = 0: the wheel cannot touch the rail.
     """
     uw, zw, Rw, zmax, Rmax = wheel
-    ch, czmin, czmax, crmax = chunks
+    ch, czmin, czmax, crmax = chunks[0], chunks[1], chunks[2], chunks[3]
+    top_chunks = (ch, czmin, czmax, crmax)
+    subs = (chunks[4], chunks[5], chunks[6], chunks[7])
+    sch = subs[0]
     bound = work[0]
     n = u.size
     u0g = u[0]
@@ -352,8 +364,8 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
     ca = -1
     run = -math.inf
     for cc in range(c0, c1 + 1):     # the first chunk that can reach the rail, the bounds up to it
-        hit, top = _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
-                                  zblk)
+        hit, top = _chunk_reaches(uw, top_chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h,
+                                  n, zblk)
         run = max(run, top)
         bound[cc - c0] = run
         if hit:
@@ -363,11 +375,23 @@ def separation_window(wheel, chunks, lateral, vertical, roll, yaw, u, zr, slope,
         return 0, 0, 0
     cb = ca
     for cc in range(c1, ca, -1):     # the last one (the chunks between are kept without a test)
-        if _chunk_reaches(uw, chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n, zblk)[0]:
+        if _chunk_reaches(uw, top_chunks, cc, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g, inv_h, n,
+                          zblk)[0]:
             cb = cc
             break
     qa = max(ca * ch, i0)
     qb = min((cb + 1) * ch, i1 - 1)
+    # trimmed to the sub-chunks that can reach: the pairs (q, q + 1) of a sub-chunk that cannot lie inside it
+    sa = qa // sch
+    while (sa + 1) * sch < qb and not _chunk_reaches(uw, subs, sa, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy,
+                                                      u0g, inv_h, n, zblk)[0]:
+        sa += 1
+    qa = max(qa, sa * sch)
+    sb = (qb - 1) // sch
+    while sb * sch > qa and not _chunk_reaches(uw, subs, sb, lateral, vertical, cr, sr, cp, roll, yaw, asp, fy, u0g,
+                                               inv_h, n, zblk)[0]:
+        sb -= 1
+    qb = min(qb, (sb + 1) * sch)
     run = -math.inf
     if (roll != 0.0 or yaw != 0.0) and qa > i0:
         # the guard's value at qa: the samples from qs, none before which can lie beyond sample qa (lower bound
@@ -611,7 +635,8 @@ def wheel_view(F, H, k):  # pragma: no cover - compiled
 @numba.njit(cache=True, inline="always")
 def chunks_view(F, I, H, k):  # pragma: no cover - compiled
     """(the :func:`wheel_chunks` tuple packed from leaf k on, the next leaf)."""
-    return (iv(I, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3)), k + 4
+    return (iv(I, H, k), f1(F, H, k + 1), f1(F, H, k + 2), f1(F, H, k + 3),
+            iv(I, H, k + 4), f1(F, H, k + 5), f1(F, H, k + 6), f1(F, H, k + 7)), k + 8
 
 
 @numba.njit(cache=True, inline="always")

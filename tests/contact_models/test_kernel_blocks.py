@@ -218,6 +218,46 @@ def test_windowed_separation_is_the_separation_wherever_negative(run):
     assert n_neg > 1000   # the poses do reach the rail
 
 
+@pytest.mark.parametrize("run", ["run1", "run2"])
+def test_the_window_trimmed_to_sub_chunks_lies_inside_the_chunks_one_and_keeps_every_interval(run):
+    """separation_window trims its first and last chunk to the sub-chunks that can reach the rail: the window
+    (wheel samples and grid points) lies inside the one of whole chunks (one sub-chunk per chunk), every negative
+    separation is the same bit for bit and so are the intervals; on these poses it is narrower on average."""
+    from scenarios.geometry import rail_surface, wheel_profile
+    from scenarios.loader import load_scenario
+
+    scn = load_scenario(run)
+    rail = rail_surface(scn, "right")
+    geo = InterferenceGeometry(wheel_profile(scn), rail.section(0.0), du=1e-4)
+    w = wheel_arrays(geo)
+    u, zr, sl = geo.u, geo.z_rail, geo.slope_rail
+    zb, sb = _bounds(zr, sl)
+    subs, whole = wheel_chunks(w), wheel_chunks(w, n_sub=1)
+    assert subs[0] == whole[0] and subs[4] * 5 == subs[0] and whole[4] == whole[0]
+    n = u.size
+    rng = np.random.default_rng(21)
+    widths = []
+    for lat, vert, roll, yaw in _poses(rng, 60):
+        out = []
+        for chunks in (subs, whole):
+            g, curve = np.full(n, np.nan), np.zeros((CURVE_ROWS, w[0].size))
+            regs = np.zeros((8, N_REGION))
+            lo, hi, m = separation_window(w, chunks, lat, vert, roll, yaw, u, zr, sl, zb, sb, g, curve,
+                                          np.zeros((2, chunks[1].size + 1)))
+            nr = intervals(g, lo, hi, u, zr, sl, curve, m, yaw, regs) if m > 0 else 0
+            out.append((lo, hi, m, g, regs[:nr].copy()))
+        (lo, hi, m, g, regs), (lo1, hi1, m1, g1, regs1) = out
+        if m1 == 0:
+            assert m == 0
+            continue
+        assert m <= m1 and (m == 0 or lo1 <= lo <= hi <= hi1)
+        neg = np.flatnonzero(g1[lo1:hi1] < 0.0) + lo1
+        np.testing.assert_array_equal(g[neg], g1[neg])
+        np.testing.assert_array_equal(regs, regs1)
+        widths.append((m, m1))
+    assert len(widths) > 20 and np.mean([a for a, _ in widths]) < np.mean([b for _, b in widths])
+
+
 def test_kp_per_maximum_equals_the_reference():
     """The compiled KP patches per maximum against kp_patches_per_maximum on overlaps with one, two and
     three maxima, merging and separate (thresholds, weights, areas, widths, memberships to 1e-12)."""
