@@ -36,8 +36,7 @@ from .rail_track import BLK, rail_section, track_view
 
 __all__ = ["detect", "detect_window", "wheel_arrays", "wheel_chunks", "wheel_view", "chunks_view", "online_view", "yaw_point", "separation", "separation_window",
            "intervals", "curve_interp", "curve_on_grid",
-           "grid_lerp", "normal_overlap",
-           "parabolic_min", "parabolic_max", "root_near",
+           "grid_lerp",
            "C_U", "C_Z", "C_DX", "C_UW", "C_R", "CURVE_ROWS",
            "R_START", "R_STOP", "R_IMAX", "R_U", "R_PEN", "R_Z", "R_ANGLE", "R_UW", "R_RADIUS", "R_DX", "N_REGION"]
 
@@ -487,115 +486,6 @@ def intervals(g, lo, hi, u, zr, slope, curve, m, yaw, regs):  # pragma: no cover
         r[R_DX] = curve_interp(uc, curve[C_DX], m, ur) if yaw != 0.0 else 0.0
         nr += 1
     return nr
-
-
-# -- the normal-to-surface overlap (MUBODyn, Fig. 3a) ---------------------------------------------------
-@numba.njit(cache=True)
-def _interp_grid(x, u, i0, n, vals):  # pragma: no cover - compiled
-    """numpy.interp(x, u[i0:i0+n], vals[:n]) on the uniform rail grid (clamped)."""
-    if x <= u[i0]:
-        return vals[0]
-    if x >= u[i0 + n - 1]:
-        return vals[n - 1]
-    j = int((x - u[i0]) / (u[i0 + 1] - u[i0]))
-    if j > n - 2:
-        j = n - 2
-    while j > 0 and u[i0 + j] > x:
-        j -= 1
-    while j < n - 2 and u[i0 + j + 1] <= x:
-        j += 1
-    x0 = u[i0 + j]
-    return vals[j] + (vals[j + 1] - vals[j]) / (u[i0 + j + 1] - x0) * (x - x0)
-
-
-@numba.njit(cache=True)
-def normal_overlap(g, zr, slope, u, lo, hi, a, b, d, u_hit, F, W, dW):  # pragma: no cover - compiled
-    """Overlap along the rail normal for the grid points a:b into ``d, u_hit, F[:b-a]`` (as
-    ``InterferenceGeometry.normal_overlap``): d > 0 inside, the wheel point hit and the collinearity
-    residual. ``W, dW``: work arrays (wheel height and its slope on the grid)."""
-    h = u[1] - u[0]
-    depth = 0.0
-    for j in range(a, b):
-        if -g[j] > depth:
-            depth = -g[j]
-    mm = int(math.ceil(depth / h)) + 3
-    l2 = max(a - mm, lo)
-    h2 = min(b + mm, hi)
-    nW = h2 - l2
-    for i in range(nW):
-        W[i] = g[l2 + i] + zr[l2 + i]
-    if nW > 2:
-        for i in range(1, nW - 1):
-            dW[i] = (W[i + 1] - W[i - 1]) * (0.5 / h)
-        dW[0] = (W[1] - W[0]) / h
-        dW[nW - 1] = (W[nW - 1] - W[nW - 2]) / h
-    else:
-        for i in range(nW):
-            dW[i] = 0.0
-    for j in range(a, b):
-        sl = slope[j]
-        cg = 1.0 / math.sqrt(1.0 + sl * sl)
-        sg = sl * cg
-        t0 = g[j] * cg
-        t = t0
-        for _ in range(2):
-            uq = u[j] - t * sg
-            f = _interp_grid(uq, u, l2, nW, W) - zr[j] - t * cg
-            fp = -sg * _interp_grid(uq, u, l2, nW, dW) - cg
-            t = t - f / fp if fp != 0.0 else math.nan
-        if not math.isfinite(t) or abs(t) > 2.0 * abs(g[j]) + 1e-9:
-            t = t0
-        uq = u[j] - t * sg
-        d[j - a] = -t
-        u_hit[j - a] = uq
-        F[j - a] = _interp_grid(uq, u, l2, nW, dW) - sl
-
-
-@numba.njit(cache=True)
-def parabolic_min(u, g, i, a, b):  # pragma: no cover - compiled
-    """Vertex of the parabola through (i-1, i, i+1) if inside [a, b), else the grid point: (u, g)."""
-    if i - 1 < a or i + 1 >= b:
-        return u[i], g[i]
-    gm, g0, gp = g[i - 1], g[i], g[i + 1]
-    den = gm - 2.0 * g0 + gp
-    if not den > 0.0:
-        return u[i], g0
-    s = 0.5 * (gm - gp) / den
-    s = min(max(s, -0.5), 0.5)
-    return u[i] + s * (u[i + 1] - u[i]), g0 - 0.25 * (gm - gp) * s
-
-
-@numba.njit(cache=True)
-def parabolic_max(u, d, k, n):  # pragma: no cover - compiled
-    """Vertex of the parabola through d's points (k-1, k, k+1) on u[:n] (the maximum): (u, d)."""
-    if k - 1 < 0 or k + 1 >= n:
-        return u[k], d[k]
-    dm, d0, dp = -d[k - 1], -d[k], -d[k + 1]
-    den = dm - 2.0 * d0 + dp
-    if not den > 0.0:
-        return u[k], d[k]
-    s = 0.5 * (dm - dp) / den
-    s = min(max(s, -0.5), 0.5)
-    return u[k] + s * (u[k + 1] - u[k]), -(d0 - 0.25 * (dm - dp) * s)
-
-
-@numba.njit(cache=True)
-def root_near(u, F, d, k, n):  # pragma: no cover - compiled
-    """Zero crossing of F[:n] (linear interpolation) nearest to index k, within 3 points: (found, u, d there)."""
-    best = -1
-    bd = 1e30
-    for j in range(n - 1):
-        if (F[j] < 0.0 or (F[j] == 0.0 and math.copysign(1.0, F[j]) < 0.0)) != \
-                (F[j + 1] < 0.0 or (F[j + 1] == 0.0 and math.copysign(1.0, F[j + 1]) < 0.0)):
-            dist = abs(j + 0.5 - k)
-            if dist < bd:
-                bd = dist
-                best = j
-    if best < 0 or bd > 3.0:
-        return False, 0.0, 0.0
-    j = best
-    w = F[j] / (F[j] - F[j + 1])
-    return True, u[j] + w * (u[j + 1] - u[j]), d[j] + w * (d[j + 1] - d[j])
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

@@ -1,5 +1,6 @@
 """The compiled building blocks the kernels compose, each against its NumPy/scipy statement: the rail along s
-(rail_track), detection and the normal overlap (geometry.detection vs InterferenceGeometry), the KP patches
+(rail_track), detection and the normal overlap (geometry.detection, geometry.normal_overlap vs
+InterferenceGeometry), the KP patches
 per maximum (normal.kp_per_maximum: compiled vs kp_patches_per_maximum) and the row layout contract."""
 
 import dataclasses
@@ -9,8 +10,9 @@ import numpy as np
 import pytest
 
 from contact_models.geometry.detection import (C_U, CURVE_ROWS, N_REGION, R_ANGLE, R_PEN, R_START, R_STOP, R_U,
-                                               R_UW, intervals, normal_overlap, separation, separation_window,
-                                               wheel_arrays, wheel_chunks)
+                                               R_UW, intervals, separation, separation_window, wheel_arrays,
+                                               wheel_chunks)
+from contact_models.geometry.normal_overlap import normal_overlap
 from contact_models.geometry.interference import InterferenceGeometry
 from contact_models.geometry.profiles import ConstantRail, RailSurface
 from contact_models.geometry.rail_track import (BLK, _section_at, block_max, pack_rail, rail_height_at,

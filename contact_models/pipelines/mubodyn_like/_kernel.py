@@ -1,6 +1,7 @@
 """The compiled mubodyn-like kernel, end to end: online detection, normal overlap, KP patches per maximum with
 split/merge, equivalent ellipse, eq. (2), Polach (method: :mod:`.model`; contract: :mod:`contact_models.kernel`).
-Composed from :mod:`contact_models.geometry.detection`, :mod:`~contact_models.geometry.rail_track`,
+Composed from :mod:`contact_models.geometry.detection`, :mod:`~contact_models.geometry.normal_overlap`,
+:mod:`~contact_models.geometry.rail_track`,
 :mod:`~contact_models.geometry.kinematics`, :func:`contact_models.normal.kp_per_maximum.kp_per_maximum`,
 :func:`contact_models.normal.hertz.hertz_mnr_tabulated`, :func:`contact_models.normal.dissipation.restitution_force_nb`
 and :func:`contact_models.tangential.polach.polach_forces_nb`.
@@ -20,9 +21,9 @@ import numba
 import numpy as np
 
 from ...arena import arena, f1, f2, f3, i1
-from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_START, R_STOP, _interp_grid,
-                                   curve_interp, curve_on_grid, detect, grid_lerp, normal_overlap, parabolic_max,
-                                   online_view, root_near)
+from ...geometry.detection import (C_DX, C_R, C_U, C_UW, CURVE_ROWS, N_REGION, R_START, R_STOP, curve_interp,
+                                   curve_on_grid, detect, grid_lerp, online_view)
+from ...geometry.normal_overlap import interp_grid, normal_overlap, parabolic_max, root_near
 from ...geometry.kinematics import point_slip, pose_trig
 from ...geometry.rail_track import rail_height_at, section_view, spline_point
 from ...kernel import (A, ANGLE, AREA, B, DX, ETA, FX, FY, LATERAL, MZ, N, PEN, PEN_RATE, PHI, PMAX, S, SPEED,
@@ -167,7 +168,7 @@ def mubodyn_kernel(pose, data, out):  # pragma: no cover - compiled
         dxg[:n] = 0.0
     for j in range(n):
         d[j] = min(d[j], -g[a0 + j])   # never more than the vertical overlap
-        R[j] = _interp_grid(uh[j], u, lo, hi - lo, Rg)
+        R[j] = interp_grid(uh[j], u, lo, hi - lo, Rg)
         gam[j] = math.atan(slope[a0 + j])
     du = u[1] - u[0]
     npk = kp_per_maximum(d, R, gam, n, du, prm[P_EPS], mp, member, L, cw, La2, t_strip)
